@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.20)
+project(spsph VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SPSPH_WERROR "Treat warnings as errors" ON)
+option(SPSPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SPSPH_BUILD_TESTS "Build the tests" ON)
+option(SPSPH_BUILD_BENCH "Build the benchmarks" ON)
+
+# VTK: the one shipped inside paraview-dev (libvtk9-dev conflicts with python3-paraview).
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML
+             PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/paraview-5.11/vtk)
+set(HDF5_PREFER_PARALLEL OFF)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+add_library(spsph_warnings INTERFACE)
+target_compile_options(spsph_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       $<$<BOOL:${SPSPH_WERROR}>:-Werror>)
+if(SPSPH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src)
+
+if(SPSPH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SPSPH_BUILD_BENCH)
+  add_subdirectory(tests/bench)
+endif()

@@ -1,0 +1,40 @@
+// The solver's command line: parsing, parameter overrides, and the run itself.
+#pragma once
+
+#include "core/config.hpp"
+
+#include <atomic>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace spsph {
+
+struct CommandLine {
+  std::string run_file;
+  std::string output_directory = "spsph_output";
+  bool restart = false;
+  bool help = false;
+  bool version = false;
+  bool list_methods = false;
+  bool quiet = false;
+  std::optional<double> gamma;                   // ideal-gas gamma for files without /Materials
+  std::map<std::string, std::string> overrides;  // parameter name -> value text
+};
+
+/// Parses argv; throws InputError naming the option and what was expected.
+CommandLine parse_command_line(const std::vector<std::string>& arguments);
+
+/// Applies --<parameter> values to the configuration; throws InputError on unparsable values.
+void apply_overrides(RunConfig& config, const std::map<std::string, std::string>& overrides);
+
+std::string help_text();
+
+/// Reads the run file, runs it and returns the exit code (README "Exit codes").
+int run_solver(const CommandLine& command_line, const std::atomic<int>* stop_signal);
+
+template <int Dim>
+int run_dimension(const CommandLine& command_line, const std::atomic<int>* stop_signal);
+
+}  // namespace spsph

@@ -1,0 +1,66 @@
+// run_dimension<Dim>: dispatch on method and kernel names, instantiated once per dimension.
+#pragma once
+
+#include "app/cli.hpp"
+#include "app/dispatch.hpp"
+#include "app/simulation.hpp"
+#include "kernels/kernels.hpp"
+#include "methods/registry.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <iostream>
+
+namespace spsph {
+
+template <int Dim>
+int run_dimension(const CommandLine& command_line, const std::atomic<int>* stop_signal) {
+  RunConfig defaults;
+  if (command_line.gamma) defaults.materials.front().parameters["gamma"] = *command_line.gamma;
+  io::RunData<Dim> data = io::read_run_file<Dim>(command_line.run_file, defaults);
+  if (command_line.restart && !data.state.from_checkpoint) {
+    throw InputError(command_line.run_file + ": --restart needs a checkpoint (a file with a /Checkpoint group)");
+  }
+  if (!command_line.restart && data.state.from_checkpoint) {
+    throw InputError(command_line.run_file + ": this is a checkpoint; pass --restart to continue it");
+  }
+  apply_overrides(data.config, command_line.overrides);
+  if (data.config.threads > 0) omp_set_num_threads(data.config.threads);
+  RunOptions options;
+  options.output_directory = command_line.output_directory;
+  options.run_file = command_line.run_file;
+  options.progress = !command_line.quiet && isatty(STDERR_FILENO) != 0;
+  options.stop_signal = stop_signal;
+
+  int exit_code = exit_ok;
+  bool method_found = false;
+  bool kernel_found = false;
+  method_found = dispatch_by_name<AllMethods>(data.config.method, [&](auto method) {
+    kernel_found = dispatch_by_name<AllKernels>(data.config.kernel, [&](auto kernel) {
+      using Method = decltype(method);
+      using Kernel = decltype(kernel);
+      Simulation<Method, Dim, Kernel> simulation(std::move(data), options);
+      const Outcome outcome = simulation.run();
+      if (outcome == Outcome::unstable) {
+        std::cerr << "spsph-solver: run went unstable: " << simulation.message()
+                  << "\n  the last good frame and checkpoint in " << options.output_directory << " are kept\n";
+        exit_code = exit_unstable;
+      } else if (outcome == Outcome::interrupted) {
+        std::cerr << "spsph-solver: " << simulation.message() << "; checkpoint written\n";
+        exit_code = exit_interrupted;
+      }
+    });
+  });
+  if (!method_found) {
+    throw InputError("parameter method: unknown method '" + data.config.method + "' (valid: " +
+                     registry_names<AllMethods>() + ")");
+  }
+  if (!kernel_found) {
+    throw InputError("parameter kernel: unknown kernel '" + data.config.kernel + "' (valid: " +
+                     registry_names<AllKernels>() + ")");
+  }
+  return exit_code;
+}
+
+}  // namespace spsph

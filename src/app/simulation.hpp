@@ -1,0 +1,390 @@
+// A whole run: initialisation, the time loop, frames, diagnostics, checkpoints, stability checks.
+#pragma once
+
+#include "core/hydro.hpp"
+#include "core/version.hpp"
+#include "integrators/leapfrog.hpp"
+#include "methods/ssph/ssph.hpp"
+#include "io/run_file.hpp"
+#include "io/text_outputs.hpp"
+#include "io/vtu_writer.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace spsph {
+
+/// What the command line adds to the run file.
+struct RunOptions {
+  std::string output_directory = "spsph_output";
+  std::string run_file;
+  bool progress = false;  // progress line on stderr (when it is a terminal)
+  const std::atomic<int>* stop_signal = nullptr;  // set by SIGINT/SIGTERM handlers
+};
+
+/// Totals written to diagnostics.csv each step.
+template <int Dim>
+struct Totals {
+  double kinetic = 0.0;
+  double internal = 0.0;
+  Vec<Dim> momentum = Vec<Dim>::Zero();
+  double pseudo_mass = 0.0;
+  Index pressure_clamps = 0;
+};
+
+/// Serial sums in particle order, so that they are identical for any thread count.
+template <int Dim>
+Totals<Dim> totals(const ParticleSet<Dim>& p) {
+  Totals<Dim> t;
+  for (std::size_t k = 0; k < p.position.size(); ++k) {
+    t.kinetic += 0.5 * p.mass[k] * p.velocity[k].squaredNorm();
+    t.internal += p.mass[k] * p.internal_energy[k];
+    t.momentum += p.mass[k] * p.velocity[k];
+    t.pseudo_mass += p.pseudo_mass[k];
+    t.pressure_clamps += p.pressure_clamped[k];
+  }
+  return t;
+}
+
+/// The first particle (in storage order) with a non-finite or out-of-range quantity, as a message; empty if none.
+template <int Dim>
+std::string find_instability(const ParticleSet<Dim>& p, const Box<Dim>& box, double h_min, double h_max,
+                             bool has_pseudo_mass) {
+  auto describe = [&](std::size_t k, const std::string& quantity, double value, const std::string& expected) {
+    std::ostringstream msg;
+    msg.precision(10);
+    msg << "particle " << p.particle_id[k] << ": " << quantity << " = " << value << " (" << expected << ")";
+    return msg.str();
+  };
+  for (std::size_t k = 0; k < p.position.size(); ++k) {
+    for (int a = 0; a < Dim; ++a) {
+      if (!std::isfinite(p.position[k][a])) return describe(k, "position", p.position[k][a], "not finite");
+      if (!std::isfinite(p.velocity[k][a])) return describe(k, "velocity", p.velocity[k][a], "not finite");
+      if (!box.periodic[a] && (p.position[k][a] < box.lower[a] || p.position[k][a] > box.lower[a] + box.size[a])) {
+        return describe(k, "position[" + std::to_string(a) + "]", p.position[k][a], "left the open box");
+      }
+    }
+    if (!(p.internal_energy[k] > 0.0)) {
+      return describe(k, "internal_energy", p.internal_energy[k], "expected positive and finite");
+    }
+    if (!(p.smoothing_length[k] >= h_min && p.smoothing_length[k] <= h_max)) {
+      return describe(k, "smoothing_length", p.smoothing_length[k], "outside [h_min, h_max]");
+    }
+    if (!std::isfinite(p.density[k]) || !(p.density[k] > 0.0)) {
+      return describe(k, "density", p.density[k], "expected positive and finite");
+    }
+    if (!std::isfinite(p.pressure[k])) return describe(k, "pressure", p.pressure[k], "not finite");
+    if (has_pseudo_mass) {
+      if (!(p.pseudo_mass[k] > 0.0) || !std::isfinite(p.pseudo_mass[k])) {
+        return describe(k, "pseudo_mass", p.pseudo_mass[k], "expected positive and finite");
+      }
+      if (!(p.pseudo_density[k] > 0.0) || !std::isfinite(p.pseudo_density[k])) {
+        return describe(k, "pseudo_density", p.pseudo_density[k], "expected positive and finite");
+      }
+    }
+  }
+  return {};
+}
+
+enum class Outcome { completed, unstable, interrupted };
+
+template <class Method, int Dim, class Kernel>
+class Simulation {
+ public:
+  Simulation(io::RunData<Dim> data, RunOptions options)
+      : data_(std::move(data)), options_(std::move(options)), hydro_(data_.particles, data_.box, data_.config),
+        integrator_(hydro_) {
+    if (data_.config.end_time <= data_.state.time && !data_.state.from_checkpoint) {
+      throw InputError("parameter end_time = " + std::to_string(data_.config.end_time) +
+                       " is not after the start time " + std::to_string(data_.state.time));
+    }
+    if (!(data_.config.output_interval > 0.0)) {
+      throw InputError("parameter output_interval must be > 0, got " + std::to_string(data_.config.output_interval));
+    }
+    if (!(data_.config.cfl > 0.0)) throw InputError("parameter cfl must be > 0");
+    if (!(data_.config.eta > 0.0)) throw InputError("parameter eta must be > 0");
+    dt_min_ = data_.config.dt_min > 0.0 ? data_.config.dt_min : 1e-9 * (data_.config.end_time - data_.config.start_time);
+  }
+
+  ParticleSet<Dim>& particles() { return data_.particles; }
+  const io::RunData<Dim>& data() const { return data_; }
+  Hydro<Method, Dim, Kernel>& hydro() { return hydro_; }
+
+  /// Brings a fresh run file to a consistent state at t = start: h, density, forces.
+  void initialise() {
+    auto& p = data_.particles;
+    const auto n = static_cast<std::size_t>(p.size());
+    if (!data_.has_smoothing_length) {
+      const double spacing = std::pow(data_.box.volume() / static_cast<double>(n), 1.0 / Dim);
+      for (auto& h : p.smoothing_length) h = data_.config.eta * spacing;
+    }
+    if constexpr (Method::evolves_pseudo_mass) {
+      if (!data_.has_pseudo_mass) {
+        // Z_i = m_i / rho_i from a mass-weighted density estimate, so that y = sum Z W ~ 1 (METHOD.md 6)
+        estimate_density_with_mass_weights();
+        for (std::size_t k = 0; k < n; ++k) p.pseudo_mass[k] = p.mass[k] / p.density[k];
+      }
+    }
+    if constexpr (requires { Method::clamps_pressure; }) {
+      if (!all_ideal()) {
+        // General-EoS DISPH starts from Y_i = m_i P_i / rho_i with the mass-weighted density.
+        estimate_density_with_mass_weights();
+        for (std::size_t k = 0; k < n; ++k) {
+          const double rho = p.density[k];
+          const double pressure = hydro_.eos().pressure(p.material_id[k], rho, p.internal_energy[k]);
+          p.pseudo_mass[k] = p.mass[k] * std::max(pressure, 1e-8 * rho * std::pow(hydro_.eos().sound_speed(
+                                                                  p.material_id[k], rho, p.internal_energy[k]), 2)) / rho;
+        }
+      }
+    }
+    if (hydro_.integrated_pseudo_density()) {
+      // The integrated y starts from its summed value (seed: y = 1 on the lattice).
+      RunConfig summed = data_.config;
+      summed.spsph_variant = "summed";
+      Hydro<Method, Dim, Kernel>(p, data_.box, summed).compute_density();
+    }
+    hydro_.compute_density();
+    hydro_.compute_forces();
+    data_.state.time = data_.config.start_time > data_.state.time ? data_.config.start_time : data_.state.time;
+    data_.state.next_output_time = data_.state.time;
+    data_.state.next_checkpoint_time = data_.state.time + data_.config.checkpoint_interval;
+  }
+
+  /// One time step; returns the dt taken. Throws InstabilityError with particle, quantity and time.
+  double advance(double dt) {
+    std::string problem;
+    try {
+      hydro_.sort_particles();
+      integrator_.step(data_.particles, data_.box, dt);
+      problem = find_instability(data_.particles, data_.box, hydro_.h_min(), hydro_.h_max(),
+                                 Method::evolves_pseudo_mass);
+    } catch (const InstabilityError& e) {
+      problem = e.what();
+    }
+    if (!problem.empty()) {
+      std::ostringstream msg;
+      msg.precision(10);
+      msg << problem << " at t = " << data_.state.time + dt << " (step " << data_.state.step + 1 << ")";
+      throw InstabilityError(msg.str());
+    }
+    return dt;
+  }
+
+  /// The full run with outputs. Returns the outcome; the message of an unstable run is in message().
+  Outcome run() {
+    namespace fs = std::filesystem;
+    auto& state = data_.state;
+    const auto& config = data_.config;
+    const fs::path dir(options_.output_directory);
+    const auto wall_start = std::chrono::steady_clock::now();
+    fs::create_directories(dir);
+    const bool restarted = state.from_checkpoint;
+    if (!restarted) {
+      try {
+        initialise();
+      } catch (const InstabilityError& e) {
+        message_ = std::string("at initialisation: ") + e.what();
+        write_run_json(Outcome::unstable, wall_start);
+        return Outcome::unstable;
+      }
+    }
+    io::DiagnosticsWriter diagnostics((dir / "diagnostics.csv").string(), diagnostic_columns(), state.step, restarted);
+    write_run_json_running();
+    if (!restarted) {
+      write_diagnostics(diagnostics, 0.0);
+      write_frame();
+    }
+    const double end = config.end_time;
+    Outcome outcome = Outcome::completed;
+    auto last_progress = std::chrono::steady_clock::now();
+    while (state.time < end) {
+      if (options_.stop_signal != nullptr && options_.stop_signal->load() != 0) {
+        outcome = Outcome::interrupted;
+        message_ = "interrupted by signal " + std::to_string(options_.stop_signal->load()) + " at t = " +
+                   std::to_string(state.time);
+        break;
+      }
+      double dt = time_step<Kernel>(data_.particles, config);
+      double target = state.time + dt;
+      bool lands_on_output = false;
+      if (target >= state.next_output_time) {
+        target = state.next_output_time;
+        lands_on_output = true;
+      }
+      if (target >= end) {
+        target = end;
+        lands_on_output = true;
+      }
+      dt = target - state.time;
+      if (!(dt >= dt_min_) && !(lands_on_output && dt > 0.0)) {
+        std::ostringstream msg;
+        msg << "time step dt = " << dt << " fell below the floor dt_min = " << dt_min_ << " at t = " << state.time;
+        message_ = msg.str();
+        outcome = Outcome::unstable;
+        break;
+      }
+      try {
+        advance(dt);
+      } catch (const InstabilityError& e) {
+        message_ = e.what();
+        outcome = Outcome::unstable;
+        break;
+      }
+      state.time = target;
+      ++state.step;
+      write_diagnostics(diagnostics, dt);
+      if (lands_on_output) {
+        write_frame();
+        diagnostics.flush();
+        if (config.checkpoint_interval > 0.0 && state.time >= state.next_checkpoint_time && state.time < end) {
+          write_checkpoint();
+          while (state.next_checkpoint_time <= state.time) state.next_checkpoint_time += config.checkpoint_interval;
+        }
+      }
+      if (options_.progress) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_progress > std::chrono::milliseconds(500) || state.time >= end) {
+          last_progress = now;
+          print_progress(dt, wall_start);
+        }
+      }
+    }
+    if (options_.progress) std::fputc('\n', stderr);
+    diagnostics.flush();
+    if (outcome != Outcome::unstable) write_checkpoint();
+    write_run_json(outcome, wall_start);
+    return outcome;
+  }
+
+  [[nodiscard]] const std::string& message() const { return message_; }
+
+ private:
+  bool all_ideal() const {
+    for (std::size_t m = 0; m < hydro_.eos().size(); ++m) {
+      if (!hydro_.eos().is_ideal_gas(static_cast<int>(m))) return false;
+    }
+    return true;
+  }
+
+  /// rho_i = sum_j m_j W(r_ij, h_i) with converged h, used only to start Z or Y when the file has none.
+  void estimate_density_with_mass_weights() {
+    Hydro<Ssph, Dim, Kernel> estimator(data_.particles, data_.box, data_.config);
+    estimator.compute_density();
+  }
+
+  std::vector<std::string> diagnostic_columns() const {
+    return {"time", "step", "dt", "kinetic_energy", "internal_energy", "total_energy", "momentum_x", "momentum_y",
+            "momentum_z", "particles", "pseudo_mass_total", "pressure_clamps"};
+  }
+
+  void write_diagnostics(io::DiagnosticsWriter& writer, double dt) {
+    const Totals<Dim> t = totals(data_.particles);
+    Eigen::Vector3d momentum = Eigen::Vector3d::Zero();
+    for (int a = 0; a < Dim; ++a) momentum[a] = t.momentum[a];
+    writer.write_row({data_.state.time, static_cast<double>(data_.state.step), dt, t.kinetic, t.internal,
+                      t.kinetic + t.internal, momentum[0], momentum[1], momentum[2],
+                      static_cast<double>(data_.particles.size()), t.pseudo_mass,
+                      static_cast<double>(t.pressure_clamps)});
+  }
+
+  void write_frame() {
+    namespace fs = std::filesystem;
+    auto& state = data_.state;
+    const fs::path dir(options_.output_directory);
+    io::write_vtu_frame((dir / io::frame_file_name(state.next_frame)).string(), data_.particles, state.time,
+                        Method::output_fields());
+    state.frame_times.resize(static_cast<std::size_t>(state.next_frame));
+    state.frame_times.push_back(state.time);
+    ++state.next_frame;
+    io::write_pvd(dir.string(), state.frame_times);
+    state.next_output_time = data_.config.start_time + static_cast<double>(state.next_frame) * data_.config.output_interval;
+  }
+
+  void write_checkpoint() {
+    namespace fs = std::filesystem;
+    char name[64];
+    std::snprintf(name, sizeof name, "checkpoint_%09lld.h5", static_cast<long long>(data_.state.step));
+    io::write_checkpoint((fs::path(options_.output_directory) / name).string(), data_, code_version_string());
+  }
+
+  static std::string code_version_string() { return code_version; }
+
+  io::JsonObject run_json_common() const {
+    io::JsonObject parameters;
+    RunConfig config = data_.config;
+    for_each_parameter(config, [&](std::string_view name, auto& value, std::string_view) {
+      using T = std::decay_t<decltype(value)>;
+      if constexpr (std::is_same_v<T, std::string>) {
+        parameters.add(std::string(name), value);
+      } else if constexpr (std::is_same_v<T, int>) {
+        parameters.add(std::string(name), static_cast<std::int64_t>(value));
+      } else {
+        parameters.add(std::string(name), value);
+      }
+    });
+    io::JsonObject json;
+    json.add("scene", data_.scene_text)
+        .add("run_file", options_.run_file)
+        .add("method", std::string(Method::name))
+        .add("kernel", std::string(Kernel::name))
+        .add("dimension", static_cast<std::int64_t>(Dim))
+        .add("parameters", parameters)
+        .add("code_version", code_version_string())
+        .add("threads", static_cast<std::int64_t>(omp_get_max_threads()))
+        .add("particles", static_cast<std::int64_t>(data_.particles.size()));
+    return json;
+  }
+
+  void write_run_json_running() const {
+    io::JsonObject json = run_json_common();
+    json.add("outcome", std::string("running")).add("time", data_.state.time).add("steps", data_.state.step);
+    io::write_file_atomically((std::filesystem::path(options_.output_directory) / "run.json").string(), json.str(2));
+  }
+
+  void write_run_json(Outcome outcome, std::chrono::steady_clock::time_point wall_start) const {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    const std::int64_t steps_this_run = data_.state.step - first_step_;
+    io::JsonObject json = run_json_common();
+    const char* name = outcome == Outcome::completed ? "completed"
+                       : outcome == Outcome::unstable ? "unstable"
+                                                      : "interrupted";
+    json.add("outcome", std::string(name))
+        .add("message", message_)
+        .add("time", data_.state.time)
+        .add("steps", data_.state.step)
+        .add("steps_this_run", steps_this_run)
+        .add("wall_time_s", wall)
+        .add("particle_steps", steps_this_run * static_cast<std::int64_t>(data_.particles.size()))
+        .add("particle_steps_per_second",
+             wall > 0.0 ? static_cast<double>(steps_this_run) * static_cast<double>(data_.particles.size()) / wall : 0.0)
+        .add("frames", data_.state.next_frame);
+    io::write_file_atomically((std::filesystem::path(options_.output_directory) / "run.json").string(), json.str(2));
+  }
+
+  void print_progress(double dt, std::chrono::steady_clock::time_point wall_start) const {
+    const auto& config = data_.config;
+    const double span = config.end_time - config.start_time;
+    const double fraction = span > 0.0 ? (data_.state.time - config.start_time) / span : 1.0;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    const double eta = fraction > 0.0 ? wall * (1.0 - fraction) / fraction : 0.0;
+    std::fprintf(stderr, "\rstep %lld  t = %.5g  dt = %.3g  %5.1f %%  ETA %.0f s   ",
+                 static_cast<long long>(data_.state.step), data_.state.time, dt, 100.0 * fraction, eta);
+  }
+
+  io::RunData<Dim> data_;
+  RunOptions options_;
+  Hydro<Method, Dim, Kernel> hydro_;
+  Leapfrog<Method, Dim, Kernel> integrator_;
+  double dt_min_ = 0.0;
+  std::int64_t first_step_ = data_.state.step;
+  std::string message_;
+};
+
+}  // namespace spsph

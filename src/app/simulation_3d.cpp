@@ -1,0 +1,6 @@
+// Instantiates the driver for 3D (all methods and kernels).
+#include "app/run_dimension.hpp"
+
+namespace spsph {
+template int run_dimension<3>(const CommandLine&, const std::atomic<int>*);
+}  // namespace spsph

@@ -1,0 +1,78 @@
+// Run configuration: every parameter the solver takes, with its name, default and meaning.
+// The same table drives the command line (--end-time), the run file (/Parameters attribute
+// end_time) and run.json, so that a parameter is declared exactly once.
+#pragma once
+
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace spsph {
+
+/// One material: a name and its equation of state by name with its parameters (see src/eos).
+struct Material {
+  std::string name = "gas";
+  std::string eos = "ideal_gas";
+  std::map<std::string, double> parameters{{"gamma", 5.0 / 3.0}};
+};
+
+struct RunConfig {
+  std::string method = "ssph";
+  std::string kernel = "cubic_spline";
+  double eta = 1.2348;
+  double cfl = 0.1;
+  double start_time = 0.0;
+  double end_time = 1.0;
+  double output_interval = 0.1;
+  double checkpoint_interval = 0.0;
+  double viscosity_alpha = 1.0;
+  double viscosity_beta = 3.0;
+  std::string viscosity_switch = "balsara";
+  double diffusion_alpha = 0.0;
+  std::string spsph_variant = "summed";
+  double diffusion_cfl = 0.1;
+  double h_tolerance = 1e-4;
+  double h_min = 0.0;
+  double h_max = 0.0;
+  double dt_min = 0.0;
+  int grad_h = 1;
+  int threads = 0;
+  std::vector<Material> materials{Material{}};
+};
+
+/// Description of one parameter for help texts.
+struct ParameterInfo {
+  std::string_view name;
+  std::string_view help;
+};
+
+/// Calls f(name, reference, help) for every scalar parameter of the run, in a fixed order.
+/// f is called with a double&, int& or std::string& reference.
+template <class Config, class F>
+void for_each_parameter(Config& c, F&& f) {
+  f("method", c.method, "SPH formulation (see --list-methods)");
+  f("kernel", c.kernel, "smoothing kernel: cubic_spline, wendland_c2, wendland_c4");
+  f("eta", c.eta, "resolution eta: n_i h_i^D = eta^D (1.2348 ~ 15 neighbours in 2D with M4)");
+  f("cfl", c.cfl, "Courant factor C: dt = 2 C gamma_K h / v_sig");
+  f("start_time", c.start_time, "physical time of the initial conditions");
+  f("end_time", c.end_time, "physical time at which the run stops");
+  f("output_interval", c.output_interval, "physical time between VTU frames");
+  f("checkpoint_interval", c.checkpoint_interval,
+    "physical time between HDF5 checkpoints (0: at the end and when stopped only)");
+  f("viscosity_alpha", c.viscosity_alpha, "artificial viscosity alpha (Monaghan 1997)");
+  f("viscosity_beta", c.viscosity_beta, "artificial viscosity beta (signal velocity)");
+  f("viscosity_switch", c.viscosity_switch, "viscosity switch: none, balsara");
+  f("diffusion_alpha", c.diffusion_alpha, "SPSPH pseudo-density diffusion alpha_D: D = alpha_D h c");
+  f("spsph_variant", c.spsph_variant,
+    "SPSPH variant: summed (seed eq. 9), integrated (continuity + diffusion), printed_sign");
+  f("diffusion_cfl", c.diffusion_cfl, "explicit diffusion limit: dt <= C_D h^2 / D");
+  f("h_tolerance", c.h_tolerance, "relative tolerance of the smoothing-length iteration");
+  f("h_min", c.h_min, "smallest allowed smoothing length (0: 1e-6 of the box)");
+  f("h_max", c.h_max, "largest allowed smoothing length (0: from the box)");
+  f("dt_min", c.dt_min, "time-step floor below which the run is unstable (0: 1e-9 end_time)");
+  f("grad_h", c.grad_h, "1: include the grad-h correction terms, 0: omit them");
+  f("threads", c.threads, "OpenMP threads (0: all cores)");
+}
+
+}  // namespace spsph

@@ -1,0 +1,327 @@
+// The generic driver of the SPH passes, templated on method, dimension and kernel: the density pass
+// (smoothing length by Newton-Raphson with bisection fallback, then the method's end step) and the force
+// pass (the method's pair function over all neighbours). Loops gather over j for each i, so they are
+// race-free and deterministic for any thread count.
+#pragma once
+
+#include "core/box.hpp"
+#include "core/config.hpp"
+#include "core/errors.hpp"
+#include "eos/eos.hpp"
+#include "kernels/kernels.hpp"
+#include "methods/general_volume.hpp"
+#include "methods/pair.hpp"
+#include "neighbours/cell_list.hpp"
+#include "physics/viscosity.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace spsph {
+
+inline MethodParameters method_parameters(const RunConfig& c) {
+  MethodParameters m;
+  m.viscosity_alpha = c.viscosity_alpha;
+  m.viscosity_beta = c.viscosity_beta;
+  if (c.viscosity_switch == "balsara") {
+    m.balsara_switch = true;
+  } else if (c.viscosity_switch == "none") {
+    m.balsara_switch = false;
+  } else {
+    throw InputError("parameter viscosity_switch: expected none or balsara, got '" + c.viscosity_switch + "'");
+  }
+  m.diffusion_alpha = c.diffusion_alpha;
+  if (c.spsph_variant == "summed") {
+    m.spsph_variant = MethodParameters::SpsphVariant::summed;
+  } else if (c.spsph_variant == "integrated") {
+    m.spsph_variant = MethodParameters::SpsphVariant::integrated;
+  } else if (c.spsph_variant == "printed_sign") {
+    m.spsph_variant = MethodParameters::SpsphVariant::printed_sign;
+  } else {
+    throw InputError("parameter spsph_variant: expected summed, integrated or printed_sign, got '" + c.spsph_variant +
+                     "'");
+  }
+  m.grad_h = c.grad_h != 0;
+  return m;
+}
+
+/// 2D: scalar z-component of a x b; 3D: the vector; 1D: zero.
+template <int Dim>
+inline Eigen::Matrix<double, (Dim == 3 ? 3 : 1), 1> cross(const Vec<Dim>& a, const Vec<Dim>& b) {
+  Eigen::Matrix<double, (Dim == 3 ? 3 : 1), 1> c;
+  if constexpr (Dim == 3) {
+    c = a.cross(b);
+  } else if constexpr (Dim == 2) {
+    c[0] = a[0] * b[1] - a[1] * b[0];
+  } else {
+    c[0] = 0.0;
+  }
+  return c;
+}
+
+template <class Method, int Dim, class Kernel>
+class Hydro {
+ public:
+  Hydro(ParticleSet<Dim>& particles, const Box<Dim>& box, const RunConfig& config)
+      : p_(particles), box_(box), config_(config), eos_(config.materials), parameters_(method_parameters(config)) {
+    for (std::size_t i = 0; i < p_.material_id.size(); ++i) {
+      if (p_.material_id[i] < 0 || static_cast<std::size_t>(p_.material_id[i]) >= eos_.size()) {
+        throw InputError("MaterialIDs: particle " + std::to_string(i) + " has material " +
+                         std::to_string(p_.material_id[i]) + " but only " + std::to_string(eos_.size()) +
+                         " materials are defined");
+      }
+    }
+    h_min_ = config.h_min > 0.0 ? config.h_min : 1e-6 * box.size.minCoeff();
+    h_max_ = config.h_max;
+    if (h_max_ <= 0.0) {
+      double limit = box.size.maxCoeff();
+      for (int a = 0; a < Dim; ++a) {
+        if (box.periodic[a]) limit = std::min(limit, 0.5 * box.size[a] / Kernel::template gamma<Dim>());
+      }
+      h_max_ = limit;
+    }
+  }
+
+  [[nodiscard]] const EosTable& eos() const { return eos_; }
+  [[nodiscard]] const MethodParameters& parameters() const { return parameters_; }
+  [[nodiscard]] double h_min() const { return h_min_; }
+  [[nodiscard]] double h_max() const { return h_max_; }
+  [[nodiscard]] bool integrated_pseudo_density() const {
+    return Method::integrates_pseudo_density &&
+           parameters_.spsph_variant == MethodParameters::SpsphVariant::integrated;
+  }
+
+  /// Sorts the particle arrays by cell for memory locality (call only between steps).
+  void sort_particles() {
+    cells_.build(box_, p_.position, max_support() * 1.1);
+    p_.reorder(cells_.sorted_order());
+    cells_.adopt_sorted_order();
+  }
+
+  /// Density pass: h_i from n_i h_i^D = eta^D (Newton-Raphson, steps clipped to [h/2, 2h], bisection
+  /// fallback; REFERENCES.md "Kernels"), then y_i, rho_i, P_i, c_i, grad-h term, div v, curl v, Balsara.
+  void compute_density() {
+    const Index n = p_.size();
+    volume_weight_.resize(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) volume_weight_[static_cast<std::size_t>(i)] = Method::volume_weight(p_, i, eos_);
+    for (Index i = 0; i < n; ++i) {
+      const double x = volume_weight_[static_cast<std::size_t>(i)];
+      if (!(x > 0.0) || !std::isfinite(x)) {
+        throw InstabilityError("particle " + std::to_string(p_.particle_id[static_cast<std::size_t>(i)]) +
+                               ": volume weight x = " + std::to_string(x) + " of method " + std::string(Method::name) +
+                               " is not positive (pseudo-mass or pressure weight)");
+      }
+    }
+
+    std::vector<char> pending(static_cast<std::size_t>(n), 1);
+    double cell_size = max_support() * 1.1;
+    for (int attempt = 0; attempt < 8; ++attempt) {
+      cells_.build(box_, p_.position, cell_size);
+      double needed = 0.0;
+      Index failed = -1;
+#pragma omp parallel for schedule(dynamic, 64) reduction(max : needed)
+      for (Index i = 0; i < n; ++i) {
+        if (!pending[static_cast<std::size_t>(i)]) continue;
+        const double support_needed = density_particle(i, cell_size);
+        if (support_needed == 0.0) {
+          pending[static_cast<std::size_t>(i)] = 0;
+        } else if (support_needed < 0.0) {
+#pragma omp critical
+          failed = failed < 0 ? i : std::min(failed, i);
+        } else {
+          needed = std::max(needed, support_needed);
+        }
+      }
+      if (failed >= 0) {
+        const auto k = static_cast<std::size_t>(failed);
+        std::ostringstream msg;
+        msg << "particle " << p_.particle_id[k] << ": smoothing length iteration left [h_min, h_max] = [" << h_min_
+            << ", " << h_max_ << "] (h = " << p_.smoothing_length[k] << ")";
+        throw InstabilityError(msg.str());
+      }
+      if (needed == 0.0) return;
+      cell_size = needed * 1.1;
+    }
+    throw InstabilityError("smoothing length iteration did not converge within 8 neighbour-grid rebuilds");
+  }
+
+  /// Force pass: accelerations, du/dt, dZ/dt, dy/dt, signal velocities and diffusion coefficients.
+  void compute_forces() {
+    const Index n = p_.size();
+    const double support = max_support();
+    if (support > cells_.cell_size()) cells_.build(box_, p_.position, support * 1.1);
+    const ForceView<Dim> view{p_, volume_weight_, parameters_};
+#pragma omp parallel for schedule(dynamic, 64)
+    for (Index i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const Vec<Dim> r_i = p_.position[k];
+      const double h_i = p_.smoothing_length[k];
+      const double support_i = Kernel::template support<Dim>(h_i);
+      ForceAcc<Dim> acc;
+      acc.signal_velocity = 2.0 * p_.sound_speed[k];
+      cells_.for_each_candidate(r_i, [&](Index j) {
+        if (j == i) return;
+        const auto l = static_cast<std::size_t>(j);
+        const Vec<Dim> r_ij = box_.separation(r_i, p_.position[l]);
+        const double r2 = r_ij.squaredNorm();
+        const double h_j = p_.smoothing_length[l];
+        const double reach = std::max(support_i, Kernel::template support<Dim>(h_j));
+        if (r2 >= reach * reach || r2 == 0.0) return;
+        const double r = std::sqrt(r2);
+        PairGeom<Dim> g;
+        g.i = i;
+        g.j = j;
+        g.r_ij = r_ij;
+        g.r = r;
+        g.grad_w_i = (Kernel::template evaluate<Dim>(r, h_i).dw_dr / r) * r_ij;
+        g.grad_w_j = (Kernel::template evaluate<Dim>(r, h_j).dw_dr / r) * r_ij;
+        Method::force_pair(view, g, acc);
+      });
+      p_.acceleration[k] = acc.acceleration;
+      p_.internal_energy_rate[k] = acc.du_dt;
+      p_.pseudo_mass_rate[k] = acc.pseudo_mass_rate;
+      p_.pseudo_density_rate[k] = acc.pseudo_density_rate;
+      p_.signal_velocity[k] = acc.signal_velocity;
+      p_.diffusion_coefficient[k] = acc.diffusion_coefficient;
+    }
+  }
+
+  /// Sums of the density pass for particle i at smoothing length h (reads only positions, velocities, x).
+  [[nodiscard]] DensityAcc<Dim> density_sums(Index i, double h) const {
+    DensityAcc<Dim> s;
+    const auto k = static_cast<std::size_t>(i);
+    const Vec<Dim> r_i = p_.position[k];
+    const Vec<Dim> v_i = p_.velocity[k];
+    const double support = Kernel::template support<Dim>(h);
+    const double support2 = support * support;
+    cells_.for_each_candidate(r_i, [&](Index j) {
+      const auto l = static_cast<std::size_t>(j);
+      const Vec<Dim> r_ij = box_.separation(r_i, p_.position[l]);
+      const double r2 = r_ij.squaredNorm();
+      if (r2 >= support2) return;
+      const double r = std::sqrt(r2);
+      const KernelValue kv = Kernel::template evaluate<Dim>(r, h);
+      const double dw_dh = kv.template dw_dh<Dim>(r, h);
+      const double x_j = volume_weight_[l];
+      s.number_density += kv.w;
+      s.dn_dh += dw_dh;
+      s.weighted_density += x_j * kv.w;
+      s.dy_dh += x_j * dw_dh;
+      ++s.neighbours;
+      if (r > 0.0) {
+        const Vec<Dim> grad_w = (kv.dw_dr / r) * r_ij;
+        const Vec<Dim> v_ij = v_i - p_.velocity[l];
+        s.divergence_sum += x_j * v_ij.dot(grad_w);
+        s.curl_sum += x_j * cross<Dim>(v_ij, grad_w);
+      }
+    });
+    return s;
+  }
+
+  [[nodiscard]] const std::vector<double>& volume_weight() const { return volume_weight_; }
+  [[nodiscard]] const CellList<Dim>& cells() const { return cells_; }
+
+  [[nodiscard]] double max_support() const {
+    double h = 0.0;
+    for (double v : p_.smoothing_length) h = std::max(h, v);
+    return Kernel::template support<Dim>(h);
+  }
+
+ private:
+  /// Iterates h_i and, once converged, runs the end step. Returns 0 when done, the support radius it
+  /// needs when the neighbour grid is too coarse, or -1 when h left [h_min, h_max].
+  double density_particle(Index i, double cell_size) {
+    const auto k = static_cast<std::size_t>(i);
+    const double target = std::pow(config_.eta, Dim);
+    double h = p_.smoothing_length[k];
+    double h_low = 0.0;
+    double h_high = std::numeric_limits<double>::infinity();
+    for (int iteration = 0; iteration < 100; ++iteration) {
+      if (!(h >= h_min_ && h <= h_max_)) {
+        p_.smoothing_length[k] = h;
+        return -1.0;
+      }
+      const double support = Kernel::template support<Dim>(h);
+      if (support > cell_size) {
+        p_.smoothing_length[k] = h;
+        return support;
+      }
+      const DensityAcc<Dim> s = density_sums(i, h);
+      const double h_pow = std::pow(h, Dim);
+      const double residual = s.number_density * h_pow - target;
+      if (std::abs(residual) <= config_.h_tolerance * Dim * target) {
+        p_.smoothing_length[k] = h;
+        density_end(i, s);
+        return 0.0;
+      }
+      if (residual < 0.0) {
+        h_low = h;
+      } else {
+        h_high = h;
+      }
+      const double slope = s.dn_dh * h_pow + Dim * s.number_density * h_pow / h;
+      double h_next = slope > 0.0 ? h - residual / slope : -1.0;
+      h_next = std::clamp(h_next, 0.5 * h, 2.0 * h);
+      if (!(h_next > h_low && h_next < h_high)) {
+        h_next = std::isfinite(h_high) ? 0.5 * (h_low + h_high) : 2.0 * h;
+      }
+      h = h_next;
+    }
+    p_.smoothing_length[k] = h;
+    return -1.0;
+  }
+
+  /// End of the density pass for particle i: the only place the density pass writes particle i.
+  /// rho_i = m_i y_i / x_i  (seed: rho = m y / Z; SSPH: x = m gives rho = y; DISPH: rho = m P / Y)
+  void density_end(Index i, const DensityAcc<Dim>& s) {
+    const auto k = static_cast<std::size_t>(i);
+    const double h = p_.smoothing_length[k];
+    const double x_i = volume_weight_[k];
+    const bool integrated = integrated_pseudo_density();
+    const double y_i = integrated ? p_.pseudo_density[k] : s.weighted_density;
+    p_.pseudo_density[k] = y_i;
+    p_.number_density[k] = s.number_density;
+    p_.neighbour_count[k] = s.neighbours;
+    p_.grad_h_term[k] = integrated ? 0.0 : general_volume::grad_h_term<Dim>(h, s);
+    const double rho = p_.mass[k] * y_i / x_i;
+    p_.density[k] = rho;
+    const int material = p_.material_id[k];
+    double pressure = eos_.pressure(material, rho, p_.internal_energy[k]);
+    double sound_speed = eos_.sound_speed(material, rho, p_.internal_energy[k]);
+    p_.pressure_clamped[k] = 0;
+    if constexpr (requires { Method::clamps_pressure; }) {
+      const double floor = 1e-8 * rho * sound_speed * sound_speed;
+      if (!(pressure > floor)) {
+        pressure = floor;
+        p_.pressure_clamped[k] = 1;
+      }
+      if (!eos_.is_ideal_gas(material)) p_.pseudo_mass[k] = p_.mass[k] * pressure / rho;
+    }
+    p_.pressure[k] = pressure;
+    p_.sound_speed[k] = sound_speed;
+    const double divergence = general_volume::velocity_divergence<Dim>(s);
+    const double curl = general_volume::velocity_curl<Dim>(s);
+    p_.velocity_divergence[k] = divergence;
+    p_.velocity_curl[k] = curl;
+    p_.balsara[k] = parameters_.balsara_switch ? viscosity::balsara(divergence, curl, sound_speed, h) : 1.0;
+  }
+
+  ParticleSet<Dim>& p_;
+  Box<Dim> box_;
+  RunConfig config_;
+  EosTable eos_;
+  MethodParameters parameters_;
+  CellList<Dim> cells_;
+  std::vector<double> volume_weight_;
+  double h_min_ = 0.0;
+  double h_max_ = 0.0;
+};
+
+}  // namespace spsph

@@ -1,0 +1,87 @@
+// Particle storage: one array per named field (structure of arrays), dimension a template parameter.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+namespace spsph {
+
+using Index = std::int64_t;
+
+template <int Dim>
+using Vec = Eigen::Matrix<double, Dim, 1>;
+
+/// The state of every particle. Fields marked "state" are integrated in time and define the run;
+/// fields marked "derived" are recomputed from the state by the density and force passes but are
+/// stored in checkpoints as well, so that a restart continues bit for bit.
+template <int Dim>
+struct ParticleSet {
+  // --- state ---------------------------------------------------------------------------------
+  std::vector<Vec<Dim>> position;
+  std::vector<Vec<Dim>> velocity;
+  std::vector<double> mass;
+  std::vector<double> internal_energy;  // specific, u
+  std::vector<double> smoothing_length;  // h (support radius H = gamma_K h)
+  std::vector<double> pseudo_mass;       // Z (SPSPH); Y = m P / rho (DISPH); unused by SSPH
+  std::vector<double> pseudo_density;    // y (SPSPH); integrated in the continuity variant
+  std::vector<std::int64_t> particle_id;
+  std::vector<std::int32_t> material_id;
+
+  // --- time derivatives from the last force pass (needed by the next half kick) --------------
+  std::vector<Vec<Dim>> acceleration;
+  std::vector<double> internal_energy_rate;  // du/dt
+  std::vector<double> pseudo_mass_rate;      // dZ/dt
+  std::vector<double> pseudo_density_rate;   // dy/dt (integrated SPSPH variant only)
+
+  // --- derived each step ---------------------------------------------------------------------
+  std::vector<double> density;        // physical density rho
+  std::vector<double> pressure;       // P from the equation of state
+  std::vector<double> sound_speed;    // c
+  std::vector<double> number_density; // n_i = sum_j W(r_ij, h_i)
+  std::vector<double> grad_h_term;    // psi_i of the general grad-h factor f_ij = 1 - psi_i / x_j
+  std::vector<double> velocity_divergence;
+  std::vector<double> velocity_curl;  // magnitude
+  std::vector<double> balsara;        // Balsara (1995) switch in [0, 1]
+  std::vector<double> signal_velocity;      // max_j v_sig,ij from the last force pass
+  std::vector<double> diffusion_coefficient; // max_j D_ij from the last force pass (SPSPH)
+  std::vector<std::int32_t> neighbour_count;
+  std::vector<std::int32_t> pressure_clamped;  // 1 where the EoS pressure was clamped this step
+
+  [[nodiscard]] Index size() const { return static_cast<Index>(position.size()); }
+
+  /// Calls f(field) for every per-particle array, in a fixed order (used by resize and reorder).
+  template <class F>
+  void for_each_field(F&& f) {
+    f(position), f(velocity), f(mass), f(internal_energy), f(smoothing_length), f(pseudo_mass),
+        f(pseudo_density), f(particle_id), f(material_id), f(acceleration), f(internal_energy_rate),
+        f(pseudo_mass_rate), f(pseudo_density_rate), f(density), f(pressure), f(sound_speed),
+        f(number_density), f(grad_h_term), f(velocity_divergence), f(velocity_curl), f(balsara),
+        f(signal_velocity), f(diffusion_coefficient), f(neighbour_count), f(pressure_clamped);
+  }
+
+  void resize(Index n) {
+    for_each_field([n](auto& field) {
+      using Elem = typename std::decay_t<decltype(field)>::value_type;
+      if constexpr (std::is_arithmetic_v<Elem>) {
+        field.resize(static_cast<std::size_t>(n), Elem{0});
+      } else {
+        field.resize(static_cast<std::size_t>(n), Elem::Zero());
+      }
+    });
+  }
+
+  /// Puts particle order[k] at index k in every field (order is a permutation of 0..N-1).
+  void reorder(const std::vector<Index>& order) {
+    for_each_field([&order](auto& field) {
+      std::decay_t<decltype(field)> sorted(field.size());
+      for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = field[static_cast<std::size_t>(order[k])];
+      field.swap(sorted);
+    });
+  }
+};
+
+}  // namespace spsph

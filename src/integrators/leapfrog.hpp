@@ -1,0 +1,91 @@
+// Leapfrog kick-drift-kick with a global CFL time step.
+#pragma once
+
+#include "core/box.hpp"
+#include "core/hydro.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace spsph {
+
+/// dt = min_i min(2 C gamma_K h_i / v_sig,i , C_D h_i^2 / D_i)
+/// (CFL: SWIFT hydro time step, REFERENCES.md "Dissipation"; explicit diffusion limit: REFERENCES.md)
+template <class Kernel, int Dim>
+double time_step(const ParticleSet<Dim>& p, const RunConfig& config) {
+  double dt = std::numeric_limits<double>::infinity();
+  const Index n = p.size();
+#pragma omp parallel for schedule(static) reduction(min : dt)
+  for (Index i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const double h = p.smoothing_length[k];
+    const double v_sig = std::max(p.signal_velocity[k], 2.0 * p.sound_speed[k]);
+    double dt_i = 2.0 * config.cfl * Kernel::template gamma<Dim>() * h / v_sig;
+    if (p.diffusion_coefficient[k] > 0.0) dt_i = std::min(dt_i, config.diffusion_cfl * h * h / p.diffusion_coefficient[k]);
+    dt = std::min(dt, dt_i);
+  }
+  return dt;
+}
+
+/// One KDK step of length dt (Springel 2005, MNRAS 364, 1105, eqs. 25-27, with predicted v and u for the forces):
+///   v_half = v + a dt/2;  x += v_half dt;  (forces at x with v_pred = v_half + a dt/2)  v = v_half + a_new dt/2,
+/// and likewise u, Z and (integrated variant) y. h is predicted with dh/dt = -(h/D) div v before the density pass.
+template <class Method, int Dim, class Kernel>
+class Leapfrog {
+ public:
+  explicit Leapfrog(Hydro<Method, Dim, Kernel>& hydro) : hydro_(hydro) {}
+
+  void step(ParticleSet<Dim>& p, const Box<Dim>& box, double dt) {
+    const Index n = p.size();
+    const auto size = static_cast<std::size_t>(n);
+    velocity_half_.resize(size);
+    energy_half_.resize(size);
+    pseudo_mass_half_.resize(size);
+    pseudo_density_half_.resize(size);
+    const bool integrated = hydro_.integrated_pseudo_density();
+    const double half = 0.5 * dt;
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      velocity_half_[k] = p.velocity[k] + half * p.acceleration[k];
+      energy_half_[k] = p.internal_energy[k] + half * p.internal_energy_rate[k];
+      p.position[k] += dt * velocity_half_[k];
+      box.wrap(p.position[k]);
+      p.velocity[k] = velocity_half_[k] + half * p.acceleration[k];
+      p.internal_energy[k] = energy_half_[k] + half * p.internal_energy_rate[k];
+      if constexpr (Method::evolves_pseudo_mass) {
+        pseudo_mass_half_[k] = p.pseudo_mass[k] + half * p.pseudo_mass_rate[k];
+        p.pseudo_mass[k] = pseudo_mass_half_[k] + half * p.pseudo_mass_rate[k];
+      }
+      if (integrated) {
+        pseudo_density_half_[k] = p.pseudo_density[k] + half * p.pseudo_density_rate[k];
+        p.pseudo_density[k] = pseudo_density_half_[k] + half * p.pseudo_density_rate[k];
+      }
+      const double growth = std::clamp(-p.velocity_divergence[k] * dt / Dim, -0.2, 0.2);
+      p.smoothing_length[k] = std::clamp(p.smoothing_length[k] * std::exp(growth), hydro_.h_min(), hydro_.h_max());
+    }
+    hydro_.compute_density();
+    hydro_.compute_forces();
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      p.velocity[k] = velocity_half_[k] + half * p.acceleration[k];
+      p.internal_energy[k] = energy_half_[k] + half * p.internal_energy_rate[k];
+      if constexpr (Method::evolves_pseudo_mass) {
+        p.pseudo_mass[k] = pseudo_mass_half_[k] + half * p.pseudo_mass_rate[k];
+      }
+      if (integrated) p.pseudo_density[k] = pseudo_density_half_[k] + half * p.pseudo_density_rate[k];
+    }
+  }
+
+ private:
+  Hydro<Method, Dim, Kernel>& hydro_;
+  std::vector<Vec<Dim>> velocity_half_;
+  std::vector<double> energy_half_;
+  std::vector<double> pseudo_mass_half_;
+  std::vector<double> pseudo_density_half_;
+};
+
+}  // namespace spsph

@@ -1,0 +1,981 @@
+// HDF5 run files and checkpoints: validated reading, atomic checkpoint writing (see run_file.hpp).
+#include "io/run_file.hpp"
+
+#include "core/errors.hpp"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <string_view>
+#include <type_traits>
+#include <utility>
+
+namespace spsph::io {
+namespace {
+
+constexpr std::array<const char*, 3> axis_names{"x", "y", "z"};
+
+/// Shortest text that reads back as the same double (messages only).
+std::string number_text(double value) {
+  std::array<char, 32> buffer{};
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  return {buffer.data(), result.ptr};
+}
+
+/// Silences HDF5's own error printing for the scope; our exceptions carry the message instead.
+class QuietHdf5Errors {
+ public:
+  QuietHdf5Errors() {
+    H5Eget_auto2(H5E_DEFAULT, &function_, &client_data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5Errors() { H5Eset_auto2(H5E_DEFAULT, function_, client_data_); }
+  QuietHdf5Errors(const QuietHdf5Errors&) = delete;
+  QuietHdf5Errors& operator=(const QuietHdf5Errors&) = delete;
+
+ private:
+  H5E_auto2_t function_ = nullptr;
+  void* client_data_ = nullptr;
+};
+
+/// The most specific description on HDF5's error stack (call right after the failing call).
+std::string hdf5_error_text() {
+  std::string text;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_UPWARD,
+      [](unsigned n, const H5E_error2_t* error, void* data) -> herr_t {
+        if (n == 0 && error->desc != nullptr) *static_cast<std::string*>(data) = error->desc;
+        return 0;
+      },
+      &text);
+  return text.empty() ? std::string("HDF5 error") : text;
+}
+
+/// Owns one HDF5 identifier and closes it with the matching H5*close.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  Handle(Handle&& other) noexcept : id_(std::exchange(other.id_, H5I_INVALID_HID)), closer_(other.closer_) {}
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle& operator=(Handle&&) = delete;
+  ~Handle() {
+    if (id_ >= 0) closer_(id_);
+  }
+  [[nodiscard]] hid_t get() const { return id_; }
+  [[nodiscard]] bool valid() const { return id_ >= 0; }
+  /// Closes now; false when closing failed (for a file: its data did not reach the disk).
+  bool close() {
+    const herr_t status = closer_(std::exchange(id_, H5I_INVALID_HID));
+    return status >= 0;
+  }
+
+ private:
+  hid_t id_;
+  Closer closer_;
+};
+
+/// An open group or file and its path, for messages.
+struct Location {
+  hid_t id;
+  std::string path;
+};
+
+std::string attribute_label(const Location& at, const std::string& name) { return at.path + " attribute " + name; }
+
+std::string child_path(const Location& at, const std::string& name) {
+  return (at.path == "/" ? std::string() : at.path) + "/" + name;
+}
+
+bool has_link(hid_t location, const std::string& name) { return H5Lexists(location, name.c_str(), H5P_DEFAULT) > 0; }
+
+bool has_attribute(hid_t object, const std::string& name) { return H5Aexists(object, name.c_str()) > 0; }
+
+std::vector<std::string> attribute_names(hid_t object) {
+  std::vector<std::string> names;
+  H5Aiterate2(
+      object, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+      [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
+        static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+        return 0;
+      },
+      &names);
+  return names;
+}
+
+std::vector<std::string> link_names(hid_t group) {
+  std::vector<std::string> names;
+  H5G_info_t info{};
+  if (H5Gget_info(group, &info) < 0) return names;
+  for (hsize_t k = 0; k < info.nlinks; ++k) {
+    const ssize_t length = H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
+    if (length < 0) continue;
+    std::vector<char> name(static_cast<std::size_t>(length) + 1, '\0');
+    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, k, name.data(), name.size(), H5P_DEFAULT);
+    names.emplace_back(name.data());
+  }
+  return names;
+}
+
+std::string joined(const std::vector<std::string>& words) {
+  std::string text;
+  for (const auto& word : words) text += (text.empty() ? "" : ", ") + word;
+  return text;
+}
+
+std::string type_class_name(H5T_class_t type_class) {
+  switch (type_class) {
+    case H5T_INTEGER:
+      return "an integer";
+    case H5T_FLOAT:
+      return "a floating-point number";
+    case H5T_STRING:
+      return "a string";
+    case H5T_ENUM:
+      return "an enum (e.g. a boolean)";
+    case H5T_COMPOUND:
+      return "a compound type";
+    case H5T_ARRAY:
+      return "an array type";
+    default:
+      return "an unsupported HDF5 type";
+  }
+}
+
+template <class T>
+hid_t memory_type() {
+  if constexpr (std::is_same_v<T, double>) {
+    return H5T_NATIVE_DOUBLE;
+  } else if constexpr (std::is_same_v<T, std::int64_t>) {
+    return H5T_NATIVE_INT64;
+  } else {
+    static_assert(std::is_same_v<T, std::int32_t>);
+    return H5T_NATIVE_INT32;
+  }
+}
+
+template <class T>
+hid_t file_type() {
+  if constexpr (std::is_same_v<T, double>) {
+    return H5T_IEEE_F64LE;
+  } else if constexpr (std::is_same_v<T, std::int64_t>) {
+    return H5T_STD_I64LE;
+  } else {
+    static_assert(std::is_same_v<T, std::int32_t>);
+    return H5T_STD_I32LE;
+  }
+}
+
+// ------------------------------------------------------------------------------------------------
+// Reading
+// ------------------------------------------------------------------------------------------------
+
+/// The file being read; every failure names it.
+struct Source {
+  std::string path;
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
+    throw InputError(path + ": " + where + ": " + what);
+  }
+};
+
+Handle open_file(const Source& source) {
+  std::error_code error;
+  if (!std::filesystem::exists(source.path, error)) {
+    throw InputError(source.path + ": no such file (expected an HDF5 run file or checkpoint)");
+  }
+  if (std::filesystem::is_directory(source.path, error)) {
+    throw InputError(source.path + ": is a directory (expected an HDF5 run file or checkpoint)");
+  }
+  if (H5Fis_hdf5(source.path.c_str()) <= 0) {
+    throw InputError(source.path + ": not an HDF5 file (expected an HDF5 run file or checkpoint)");
+  }
+  Handle file(H5Fopen(source.path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.valid()) throw InputError(source.path + ": cannot open the HDF5 file: " + hdf5_error_text());
+  return file;
+}
+
+Handle open_group(const Source& source, const Location& at, const std::string& name, const std::string& expected) {
+  const std::string path = child_path(at, name);
+  if (!has_link(at.id, name)) source.fail(path, "missing group (expected " + expected + ")");
+  Handle group(H5Gopen2(at.id, name.c_str(), H5P_DEFAULT), H5Gclose);
+  if (!group.valid()) source.fail(path, "is not a readable group (expected " + expected + ")");
+  return group;
+}
+
+/// All values of a numeric attribute, converted to T by HDF5.
+template <class T>
+std::vector<T> read_numbers(const Source& source, const Location& at, const std::string& name) {
+  const std::string label = attribute_label(at, name);
+  const Handle attribute(H5Aopen(at.id, name.c_str(), H5P_DEFAULT), H5Aclose);
+  if (!attribute.valid()) source.fail(label, "cannot be opened: " + hdf5_error_text());
+  const Handle type(H5Aget_type(attribute.get()), H5Tclose);
+  const H5T_class_t type_class = H5Tget_class(type.get());
+  const bool accepted =
+      std::is_floating_point_v<T> ? (type_class == H5T_INTEGER || type_class == H5T_FLOAT) : type_class == H5T_INTEGER;
+  if (!accepted) {
+    source.fail(label, "is " + type_class_name(type_class) + ", expected " +
+                           (std::is_floating_point_v<T> ? "a number" : "an integer"));
+  }
+  const Handle space(H5Aget_space(attribute.get()), H5Sclose);
+  const hssize_t count = H5Sget_simple_extent_npoints(space.get());
+  std::vector<T> values(static_cast<std::size_t>(std::max<hssize_t>(count, 0)));
+  if (!values.empty() && H5Aread(attribute.get(), memory_type<T>(), values.data()) < 0) {
+    source.fail(label, "cannot be read as a number: " + hdf5_error_text());
+  }
+  if constexpr (std::is_floating_point_v<T>) {
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      if (!std::isfinite(values[k])) source.fail(label, "value " + std::to_string(k) + " is not finite");
+    }
+  }
+  return values;
+}
+
+double read_number(const Source& source, const Location& at, const std::string& name) {
+  const auto values = read_numbers<double>(source, at, name);
+  if (values.size() != 1) {
+    source.fail(attribute_label(at, name), "has " + std::to_string(values.size()) + " values, expected one number");
+  }
+  return values.front();
+}
+
+std::int64_t read_int64(const Source& source, const Location& at, const std::string& name) {
+  const auto values = read_numbers<std::int64_t>(source, at, name);
+  if (values.size() != 1) {
+    source.fail(attribute_label(at, name), "has " + std::to_string(values.size()) + " values, expected one integer");
+  }
+  return values.front();
+}
+
+/// A number that must be a whole number in [low, high] (stored as integer or float).
+std::int64_t read_whole_number(const Source& source, const Location& at, const std::string& name, std::int64_t low,
+                               std::int64_t high) {
+  const double value = read_number(source, at, name);
+  if (value != std::floor(value) || value < static_cast<double>(low) || value > static_cast<double>(high)) {
+    source.fail(attribute_label(at, name), "is " + number_text(value) + ", expected an integer from " +
+                                               std::to_string(low) + " to " + std::to_string(high));
+  }
+  return static_cast<std::int64_t>(value);
+}
+
+/// A string attribute, fixed-length or variable-length (h5py's default), ASCII or UTF-8.
+std::string read_string(const Source& source, const Location& at, const std::string& name) {
+  const std::string label = attribute_label(at, name);
+  const Handle attribute(H5Aopen(at.id, name.c_str(), H5P_DEFAULT), H5Aclose);
+  if (!attribute.valid()) source.fail(label, "cannot be opened: " + hdf5_error_text());
+  const Handle type(H5Aget_type(attribute.get()), H5Tclose);
+  const H5T_class_t type_class = H5Tget_class(type.get());
+  if (type_class != H5T_STRING) source.fail(label, "is " + type_class_name(type_class) + ", expected a string");
+  const Handle space(H5Aget_space(attribute.get()), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) source.fail(label, "is an array, expected one string");
+  const Handle memory(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_cset(memory.get(), H5Tget_cset(type.get()));
+  if (H5Tis_variable_str(type.get()) > 0) {
+    H5Tset_size(memory.get(), H5T_VARIABLE);
+    char* text = nullptr;
+    if (H5Aread(attribute.get(), memory.get(), static_cast<void*>(&text)) < 0) {
+      source.fail(label, "cannot be read as a string: " + hdf5_error_text());
+    }
+    std::string value = text != nullptr ? std::string(text) : std::string();
+    H5free_memory(text);
+    return value;
+  }
+  const std::size_t size = H5Tget_size(type.get());
+  H5Tset_size(memory.get(), size);
+  H5Tset_strpad(memory.get(), H5T_STR_NULLPAD);
+  std::vector<char> buffer(size + 1, '\0');
+  if (H5Aread(attribute.get(), memory.get(), buffer.data()) < 0) {
+    source.fail(label, "cannot be read as a string: " + hdf5_error_text());
+  }
+  return {buffer.data(), ::strnlen(buffer.data(), size)};
+}
+
+/// The dataset shapes a field accepts: a scalar per particle, or a vector of `columns` components
+/// stored as (N, 3) (SWIFT, zero-padded) or (N, columns).
+struct FieldShape {
+  bool vector = false;
+  std::size_t columns = 1;
+  [[nodiscard]] std::string description() const {
+    if (!vector) return "(N) or (N, 1)";
+    if (columns == 3) return "(N, 3)";
+    return "(N, 3) or (N, " + std::to_string(columns) + ")" + (columns == 1 ? " or (N)" : "");
+  }
+};
+
+FieldShape scalar_shape() { return {false, 1}; }
+FieldShape vector_shape(int dim) { return {true, static_cast<std::size_t>(dim)}; }
+
+/// A dataset read into memory: `rows` rows of `columns` values, row-major.
+template <class T>
+struct Table {
+  std::vector<T> values;
+  std::size_t rows = 0;
+  std::size_t columns = 1;
+  [[nodiscard]] T at(std::size_t row, std::size_t column) const { return values[row * columns + column]; }
+};
+
+/// Reads dataset `name` as T (HDF5 converts float32/int types). `rows`: the required row count, if known.
+template <class T>
+std::optional<Table<T>> read_table(const Source& source, const Location& at, const std::string& name, FieldShape shape,
+                                   std::optional<std::size_t> rows, bool required) {
+  const std::string label = child_path(at, name);
+  if (!has_link(at.id, name)) {
+    if (required) source.fail(label, "missing dataset (required)");
+    return std::nullopt;
+  }
+  const Handle dataset(H5Dopen2(at.id, name.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!dataset.valid()) source.fail(label, "is not a readable dataset");
+  const Handle type(H5Dget_type(dataset.get()), H5Tclose);
+  const H5T_class_t type_class = H5Tget_class(type.get());
+  const bool numeric =
+      std::is_floating_point_v<T> ? (type_class == H5T_INTEGER || type_class == H5T_FLOAT) : type_class == H5T_INTEGER;
+  if (!numeric) {
+    source.fail(label, "holds " + type_class_name(type_class) + ", expected " +
+                           (std::is_floating_point_v<T> ? "numbers" : "integers"));
+  }
+  const Handle space(H5Dget_space(dataset.get()), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::array<hsize_t, 2> dims{0, 1};
+  if (rank < 1 || rank > 2) {
+    source.fail(label, "has rank " + std::to_string(rank) + ", expected shape " + shape.description());
+  }
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  const std::size_t stored_rows = dims[0];
+  const std::size_t stored_columns = rank == 2 ? dims[1] : 1;
+  const bool shape_ok = shape.vector ? ((rank == 2 && (stored_columns == 3 || stored_columns == shape.columns)) ||
+                                        (rank == 1 && shape.columns == 1))
+                                     : stored_columns == 1;
+  if (!shape_ok) {
+    const std::string stored = rank == 1
+                                   ? "(" + std::to_string(stored_rows) + ")"
+                                   : "(" + std::to_string(stored_rows) + ", " + std::to_string(stored_columns) + ")";
+    source.fail(label, "has shape " + stored + ", expected " + shape.description());
+  }
+  if (rows && stored_rows != *rows) {
+    source.fail(label, "has " + std::to_string(stored_rows) + " rows, expected " + std::to_string(*rows) +
+                           " (one per particle, as in /PartType0/Coordinates)");
+  }
+  std::vector<T> stored(stored_rows * stored_columns);
+  if (!stored.empty() && H5Dread(dataset.get(), memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, stored.data()) < 0) {
+    source.fail(label, "cannot be read: " + hdf5_error_text());
+  }
+  Table<T> table{{}, stored_rows, shape.columns};
+  if (stored_columns == shape.columns) {
+    table.values = std::move(stored);
+  } else {
+    table.values.resize(stored_rows * shape.columns);
+    for (std::size_t i = 0; i < stored_rows; ++i) {
+      for (std::size_t c = 0; c < shape.columns; ++c)
+        table.values[i * shape.columns + c] = stored[i * stored_columns + c];
+    }
+  }
+  if constexpr (std::is_floating_point_v<T>) {
+    const auto bad = std::find_if(table.values.begin(), table.values.end(), [](double v) { return !std::isfinite(v); });
+    if (bad != table.values.end()) {
+      const auto flat = static_cast<std::size_t>(bad - table.values.begin());
+      source.fail(label, "particle " + std::to_string(flat / shape.columns) + " has a non-finite value (" +
+                             number_text(*bad) + "), expected finite numbers");
+    }
+  }
+  return table;
+}
+
+template <int Dim>
+void copy_vectors(const Table<double>& table, std::vector<Vec<Dim>>& field) {
+  for (std::size_t i = 0; i < table.rows; ++i) {
+    for (int a = 0; a < Dim; ++a) field[i][a] = table.at(i, static_cast<std::size_t>(a));
+  }
+}
+
+/// One value per axis from an attribute holding 1 value (all axes), Dim values or 3 values (SWIFT).
+std::vector<double> read_axes(const Source& source, const Location& at, const std::string& name, int dim) {
+  auto values = read_numbers<double>(source, at, name);
+  const auto count = static_cast<int>(values.size());
+  if (count != 1 && count != 3 && count != dim) {
+    source.fail(attribute_label(at, name), "has " + std::to_string(count) + " values, expected 1 or 3");
+  }
+  if (count == 1) values.assign(3, values.front());
+  return values;
+}
+
+int read_dimension_of(const Source& source, hid_t file) {
+  const Handle header = open_group(source, {file, "/"}, "Header", "the SWIFT/Gadget header with BoxSize");
+  const Location at{header.get(), "/Header"};
+  if (!has_attribute(at.id, "Dimension")) return 3;
+  return static_cast<int>(read_whole_number(source, at, "Dimension", 1, 3));
+}
+
+template <int Dim>
+Box<Dim> read_box(const Source& source, const Location& header) {
+  Box<Dim> box;
+  if (!has_attribute(header.id, "BoxSize")) source.fail(attribute_label(header, "BoxSize"), "missing (required)");
+  const auto size = read_axes(source, header, "BoxSize", Dim);
+  for (int a = 0; a < Dim; ++a) {
+    if (!(size[static_cast<std::size_t>(a)] > 0.0)) {
+      source.fail(attribute_label(header, "BoxSize"), std::string(axis_names[static_cast<std::size_t>(a)]) +
+                                                          " side is " + number_text(size[static_cast<std::size_t>(a)]) +
+                                                          ", expected > 0");
+    }
+    box.size[a] = size[static_cast<std::size_t>(a)];
+  }
+  if (has_attribute(header.id, "BoxOrigin")) {
+    const auto origin = read_axes(source, header, "BoxOrigin", Dim);
+    for (int a = 0; a < Dim; ++a) box.lower[a] = origin[static_cast<std::size_t>(a)];
+  }
+  box.periodic.fill(true);
+  if (has_attribute(header.id, "Periodic")) {
+    const auto periodic = read_axes(source, header, "Periodic", Dim);
+    for (int a = 0; a < Dim; ++a) {
+      const double flag = periodic[static_cast<std::size_t>(a)];
+      if (flag != 0.0 && flag != 1.0) {
+        source.fail(attribute_label(header, "Periodic"), std::string(axis_names[static_cast<std::size_t>(a)]) + " is " +
+                                                             number_text(flag) + ", expected 0 or 1");
+      }
+      box.periodic[static_cast<std::size_t>(a)] = flag == 1.0;
+    }
+  }
+  return box;
+}
+
+/// NumPart_Total (plus SWIFT's NumPart_Total_HighWord), when present, must count the particles.
+void check_particle_count(const Source& source, const Location& header, std::size_t n) {
+  if (!has_attribute(header.id, "NumPart_Total")) return;
+  const auto low = read_numbers<double>(source, header, "NumPart_Total");
+  double total = low.empty() ? 0.0 : low.front();
+  if (has_attribute(header.id, "NumPart_Total_HighWord")) {
+    const auto high = read_numbers<double>(source, header, "NumPart_Total_HighWord");
+    if (!high.empty()) total += high.front() * 4294967296.0;
+  }
+  if (total != static_cast<double>(n)) {
+    source.fail(attribute_label(header, "NumPart_Total"), "counts " + number_text(total) +
+                                                              " gas particles, but /PartType0/Coordinates has " +
+                                                              std::to_string(n) + " rows");
+  }
+}
+
+template <int Dim>
+void check_inside_box(const Source& source, bool is_checkpoint, RunData<Dim>& data) {
+  const Box<Dim>& box = data.box;
+  for (std::size_t i = 0; i < data.particles.position.size(); ++i) {
+    for (int a = 0; a < Dim; ++a) {
+      double& x = data.particles.position[i][a];
+      const bool periodic = box.periodic[static_cast<std::size_t>(a)];
+      const double upper = box.lower[a] + box.size[a];
+      // A run file's particle on the upper face of a periodic axis is the same as one on the lower face.
+      // A checkpoint keeps its positions bit for bit; on open axes particles may have left the box.
+      if (is_checkpoint) {
+        if (!periodic) continue;
+      } else if (periodic && x == upper) {
+        x = box.lower[a];
+      }
+      if (!(x >= box.lower[a] && x <= upper)) {
+        source.fail("/PartType0/Coordinates", "particle " + std::to_string(i) + " has " +
+                                                  axis_names[static_cast<std::size_t>(a)] + " = " + number_text(x) +
+                                                  ", outside the box [" + number_text(box.lower[a]) + ", " +
+                                                  number_text(upper) + "] of /Header BoxOrigin and BoxSize");
+      }
+    }
+  }
+}
+
+void check_unique_ids(const Source& source, const std::vector<std::int64_t>& ids) {
+  std::vector<std::size_t> order(ids.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&ids](std::size_t i, std::size_t j) { return ids[i] < ids[j]; });
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    if (ids[order[k]] == ids[order[k - 1]]) {
+      source.fail("/PartType0/ParticleIDs", "particles " + std::to_string(order[k - 1]) + " and " +
+                                                std::to_string(order[k]) + " share the id " +
+                                                std::to_string(ids[order[k]]) + ", expected unique ids");
+    }
+  }
+}
+
+/// Fails at the first value not satisfying `valid`; `expected` says what was expected.
+template <class Valid>
+void check_values(const Source& source, const std::string& label, const std::vector<double>& values, Valid valid,
+                  const std::string& quantity, const std::string& expected) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (!valid(values[i])) {
+      source.fail(label, "particle " + std::to_string(i) + " has " + quantity + " " + number_text(values[i]) +
+                             ", expected " + expected);
+    }
+  }
+}
+
+/// Flags a checkpoint stores so that a restart knows what the run file had provided.
+struct CheckpointFlags {
+  bool has_smoothing_length = false;
+  bool has_pseudo_mass = false;
+};
+
+template <int Dim>
+void read_particles(const Source& source, hid_t file, const std::optional<CheckpointFlags>& checkpoint,
+                    RunData<Dim>& data) {
+  const bool is_checkpoint = checkpoint.has_value();
+  const Handle group = open_group(source, {file, "/"}, "PartType0", "the gas particles");
+  const Location at{group.get(), "/PartType0"};
+  ParticleSet<Dim>& particles = data.particles;
+
+  const auto coordinates = read_table<double>(source, at, "Coordinates", vector_shape(Dim), std::nullopt, true);
+  const std::size_t n = coordinates->rows;
+  if (n == 0) source.fail("/PartType0/Coordinates", "has no particles, expected at least one");
+  particles.resize(static_cast<Index>(n));
+  copy_vectors<Dim>(*coordinates, particles.position);
+
+  if (const auto velocities = read_table<double>(source, at, "Velocities", vector_shape(Dim), n, is_checkpoint)) {
+    copy_vectors<Dim>(*velocities, particles.velocity);
+  }
+  particles.mass = read_table<double>(source, at, "Masses", scalar_shape(), n, true)->values;
+  check_values(
+      source, "/PartType0/Masses", particles.mass, [](double m) { return m > 0.0; }, "mass", "> 0");
+  particles.internal_energy = read_table<double>(source, at, "InternalEnergy", scalar_shape(), n, true)->values;
+  check_values(
+      source, "/PartType0/InternalEnergy", particles.internal_energy, [](double u) { return u >= 0.0; },
+      "internal energy", ">= 0");
+
+  if (auto h = read_table<double>(source, at, "SmoothingLength", scalar_shape(), n, is_checkpoint)) {
+    particles.smoothing_length = std::move(h->values);
+    data.has_smoothing_length = is_checkpoint ? checkpoint->has_smoothing_length : true;
+    if (data.has_smoothing_length) {
+      check_values(
+          source, "/PartType0/SmoothingLength", particles.smoothing_length, [](double v) { return v > 0.0; },
+          "smoothing length", "> 0");
+    }
+  }
+  if (auto ids = read_table<std::int64_t>(source, at, "ParticleIDs", scalar_shape(), n, is_checkpoint)) {
+    particles.particle_id = std::move(ids->values);
+  } else {
+    std::iota(particles.particle_id.begin(), particles.particle_id.end(), std::int64_t{0});
+  }
+  check_unique_ids(source, particles.particle_id);
+  if (auto materials = read_table<std::int32_t>(source, at, "MaterialIDs", scalar_shape(), n, is_checkpoint)) {
+    particles.material_id = std::move(materials->values);
+  }
+  if (auto z = read_table<double>(source, at, "PseudoMass", scalar_shape(), n, is_checkpoint)) {
+    particles.pseudo_mass = std::move(z->values);
+    data.has_pseudo_mass = is_checkpoint ? checkpoint->has_pseudo_mass : true;
+  }
+  if (auto density = read_table<double>(source, at, "Density", scalar_shape(), n, false)) {
+    particles.density = std::move(density->values);
+  }
+  check_inside_box(source, is_checkpoint, data);
+}
+
+/// /Parameters attributes override the defaults; each must be a known parameter of the right type.
+void read_parameters(const Source& source, hid_t file, RunConfig& config) {
+  if (!has_link(file, "Parameters")) return;
+  const Handle group = open_group(source, {file, "/"}, "Parameters", "solver parameters as attributes");
+  const Location at{group.get(), "/Parameters"};
+  std::vector<std::string> valid_names;
+  for_each_parameter(
+      config, [&valid_names](std::string_view name, auto&, std::string_view) { valid_names.emplace_back(name); });
+  for (const auto& name : attribute_names(at.id)) {
+    if (std::find(valid_names.begin(), valid_names.end(), name) == valid_names.end()) {
+      source.fail(attribute_label(at, name), "unknown parameter; valid names: " + joined(valid_names));
+    }
+  }
+  for_each_parameter(config, [&source, &at](std::string_view parameter, auto& value, std::string_view) {
+    const std::string name(parameter);
+    if (!has_attribute(at.id, name)) return;
+    using Value = std::decay_t<decltype(value)>;
+    if constexpr (std::is_same_v<Value, std::string>) {
+      value = read_string(source, at, name);
+    } else if constexpr (std::is_same_v<Value, double>) {
+      value = read_number(source, at, name);
+    } else {
+      static_assert(std::is_same_v<Value, int>);
+      value = static_cast<int>(
+          read_whole_number(source, at, name, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+    }
+  });
+}
+
+/// /Materials/0, /Materials/1, ...: name and eos strings, every other attribute a numeric EoS parameter.
+void read_materials(const Source& source, hid_t file, RunConfig& config) {
+  if (!has_link(file, "Materials")) return;
+  const Handle group = open_group(source, {file, "/"}, "Materials", "groups 0, 1, ... with name, eos, parameters");
+  const Location at{group.get(), "/Materials"};
+  const auto names = link_names(at.id);
+  if (names.empty()) source.fail(at.path, "has no material groups, expected groups 0, 1, ...");
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (!has_link(at.id, std::to_string(k))) {
+      source.fail(at.path,
+                  "has groups [" + joined(names) + "], expected groups named 0 to " + std::to_string(names.size() - 1));
+    }
+  }
+  std::vector<Material> materials;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const std::string id = std::to_string(k);
+    const Handle material_group = open_group(source, at, id, "a material with name, eos and parameters");
+    const Location material_at{material_group.get(), child_path(at, id)};
+    Material material{"material_" + id, "", {}};
+    for (const auto& name : attribute_names(material_at.id)) {
+      if (name == "name") {
+        material.name = read_string(source, material_at, name);
+      } else if (name == "eos") {
+        material.eos = read_string(source, material_at, name);
+      } else {
+        material.parameters[name] = read_number(source, material_at, name);
+      }
+    }
+    if (material.eos.empty()) {
+      source.fail(attribute_label(material_at, "eos"), "missing (expected the equation of state, e.g. ideal_gas)");
+    }
+    materials.push_back(std::move(material));
+  }
+  config.materials = std::move(materials);
+}
+
+void check_material_ids(const Source& source, const std::vector<std::int32_t>& material_ids, std::size_t materials) {
+  for (std::size_t i = 0; i < material_ids.size(); ++i) {
+    if (material_ids[i] < 0 || static_cast<std::size_t>(material_ids[i]) >= materials) {
+      source.fail("/PartType0/MaterialIDs", "particle " + std::to_string(i) + " has material " +
+                                                std::to_string(material_ids[i]) + ", expected 0 to " +
+                                                std::to_string(materials - 1) + " (the materials of /Materials)");
+    }
+  }
+}
+
+CheckpointFlags read_checkpoint_flags(const Source& source, const Location& checkpoint) {
+  CheckpointFlags flags;
+  flags.has_smoothing_length = read_whole_number(source, checkpoint, "has_smoothing_length", 0, 1) == 1;
+  flags.has_pseudo_mass = read_whole_number(source, checkpoint, "has_pseudo_mass", 0, 1) == 1;
+  return flags;
+}
+
+/// The /Checkpoint group: every per-particle field not in /PartType0 and the integrator state.
+template <int Dim>
+void read_checkpoint(const Source& source, const Location& at, RunData<Dim>& data) {
+  ParticleSet<Dim>& p = data.particles;
+  const auto n = static_cast<std::size_t>(p.size());
+  const auto scalars = [&](const char* name, std::vector<double>& field) {
+    field = read_table<double>(source, at, name, scalar_shape(), n, true)->values;
+  };
+  const auto integers = [&](const char* name, std::vector<std::int32_t>& field) {
+    field = read_table<std::int32_t>(source, at, name, scalar_shape(), n, true)->values;
+  };
+  copy_vectors<Dim>(*read_table<double>(source, at, "acceleration", vector_shape(Dim), n, true), p.acceleration);
+  scalars("internal_energy_rate", p.internal_energy_rate);
+  scalars("pseudo_mass_rate", p.pseudo_mass_rate);
+  scalars("pseudo_density_rate", p.pseudo_density_rate);
+  scalars("density", p.density);
+  scalars("pressure", p.pressure);
+  scalars("sound_speed", p.sound_speed);
+  scalars("number_density", p.number_density);
+  scalars("grad_h_term", p.grad_h_term);
+  scalars("velocity_divergence", p.velocity_divergence);
+  scalars("velocity_curl", p.velocity_curl);
+  scalars("balsara", p.balsara);
+  scalars("signal_velocity", p.signal_velocity);
+  scalars("diffusion_coefficient", p.diffusion_coefficient);
+  integers("neighbour_count", p.neighbour_count);
+  integers("pressure_clamped", p.pressure_clamped);
+  scalars("pseudo_density", p.pseudo_density);
+
+  RunState& state = data.state;
+  state.time = read_number(source, at, "time");
+  state.step = read_int64(source, at, "step");
+  state.next_frame = read_int64(source, at, "next_frame");
+  state.next_output_time = read_number(source, at, "next_output_time");
+  state.next_checkpoint_time = read_number(source, at, "next_checkpoint_time");
+  state.frame_times = read_table<double>(source, at, "frame_times", scalar_shape(), std::nullopt, true)->values;
+  state.from_checkpoint = true;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Writing
+// ------------------------------------------------------------------------------------------------
+
+/// The checkpoint being written; every failure names it.
+struct Target {
+  std::string path;
+  template <class Id>
+  Id check(Id status, const std::string& what) const {
+    if (status < 0) throw OutputError(path + ": cannot write " + what + ": " + hdf5_error_text());
+    return status;
+  }
+};
+
+Handle create_group(const Target& target, const Location& at, const std::string& name) {
+  const std::string path = child_path(at, name);
+  return {target.check(H5Gcreate2(at.id, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), path), H5Gclose};
+}
+
+/// A rank-1 dataset (columns == 0) or a (rows, columns) dataset of T.
+template <class T>
+void write_dataset(const Target& target, const Location& at, const std::string& name, const std::vector<T>& values,
+                   std::size_t columns) {
+  const std::string label = child_path(at, name);
+  const std::array<hsize_t, 2> dims{columns == 0 ? values.size() : values.size() / columns, columns};
+  const Handle space(target.check(H5Screate_simple(columns == 0 ? 1 : 2, dims.data(), nullptr), label), H5Sclose);
+  const Handle dataset(
+      target.check(H5Dcreate2(at.id, name.c_str(), file_type<T>(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   label),
+      H5Dclose);
+  if (!values.empty()) {
+    target.check(H5Dwrite(dataset.get(), memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), label);
+  }
+}
+
+/// A per-particle field, checked against the particle count first.
+template <class T>
+void write_field(const Target& target, const Location& at, const std::string& name, const std::vector<T>& values,
+                 std::size_t n) {
+  if (values.size() != n) {
+    throw OutputError(target.path + ": cannot write " + child_path(at, name) + ": the field has " +
+                      std::to_string(values.size()) + " entries for " + std::to_string(n) + " particles");
+  }
+  write_dataset(target, at, name, values, 0);
+}
+
+template <int Dim>
+void write_vectors(const Target& target, const Location& at, const std::string& name,
+                   const std::vector<Vec<Dim>>& vectors, std::size_t n, std::size_t columns) {
+  if (vectors.size() != n) {
+    throw OutputError(target.path + ": cannot write " + child_path(at, name) + ": the field has " +
+                      std::to_string(vectors.size()) + " entries for " + std::to_string(n) + " particles");
+  }
+  std::vector<double> flat(n * columns, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int a = 0; a < Dim; ++a) flat[i * columns + static_cast<std::size_t>(a)] = vectors[i][a];
+  }
+  write_dataset(target, at, name, flat, columns);
+}
+
+/// A numeric attribute: scalar when `scalar`, else a 1-D array.
+template <class T>
+void write_attribute(const Target& target, const Location& at, const std::string& name, const std::vector<T>& values,
+                     bool scalar) {
+  const std::string label = attribute_label(at, name);
+  const hsize_t count = values.size();
+  const Handle space(target.check(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, nullptr), label),
+                     H5Sclose);
+  const Handle attribute(
+      target.check(H5Acreate2(at.id, name.c_str(), file_type<T>(), space.get(), H5P_DEFAULT, H5P_DEFAULT), label),
+      H5Aclose);
+  target.check(H5Awrite(attribute.get(), memory_type<T>(), values.data()), label);
+}
+
+template <class T>
+void write_scalar(const Target& target, const Location& at, const std::string& name, T value) {
+  write_attribute(target, at, name, std::vector<T>{value}, true);
+}
+
+/// A variable-length UTF-8 string attribute, as h5py writes a Python str.
+void write_string(const Target& target, const Location& at, const std::string& name, const std::string& value) {
+  const std::string label = attribute_label(at, name);
+  const Handle type(target.check(H5Tcopy(H5T_C_S1), label), H5Tclose);
+  target.check(H5Tset_size(type.get(), H5T_VARIABLE), label);
+  target.check(H5Tset_cset(type.get(), H5T_CSET_UTF8), label);
+  const Handle space(target.check(H5Screate(H5S_SCALAR), label), H5Sclose);
+  const Handle attribute(
+      target.check(H5Acreate2(at.id, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), label),
+      H5Aclose);
+  const char* text = value.c_str();
+  target.check(H5Awrite(attribute.get(), type.get(), static_cast<const void*>(&text)), label);
+}
+
+template <int Dim>
+void write_header(const Target& target, const Location& file, const RunData<Dim>& data, std::size_t n) {
+  const Handle group = create_group(target, file, "Header");
+  const Location at{group.get(), "/Header"};
+  // Axes beyond Dim: unit size, zero origin, periodic (the run-file defaults).
+  std::vector<double> size(3, 1.0);
+  std::vector<double> origin(3, 0.0);
+  std::vector<std::int32_t> periodic(3, 1);
+  for (int a = 0; a < Dim; ++a) {
+    const auto k = static_cast<std::size_t>(a);
+    size[k] = data.box.size[a];
+    origin[k] = data.box.lower[a];
+    periodic[k] = data.box.periodic[k] ? 1 : 0;
+  }
+  write_attribute(target, at, "BoxSize", size, false);
+  write_attribute(target, at, "BoxOrigin", origin, false);
+  write_attribute(target, at, "Periodic", periodic, false);
+  write_scalar<std::int32_t>(target, at, "Dimension", Dim);
+  write_scalar(target, at, "Time", data.state.time);
+  write_attribute(target, at, "NumPart_Total", std::vector<std::int64_t>{static_cast<std::int64_t>(n), 0, 0, 0, 0, 0},
+                  false);
+}
+
+template <int Dim>
+void write_particles(const Target& target, const Location& file, const ParticleSet<Dim>& p, std::size_t n) {
+  const Handle group = create_group(target, file, "PartType0");
+  const Location at{group.get(), "/PartType0"};
+  write_vectors<Dim>(target, at, "Coordinates", p.position, n, 3);
+  write_vectors<Dim>(target, at, "Velocities", p.velocity, n, 3);
+  write_field(target, at, "Masses", p.mass, n);
+  write_field(target, at, "InternalEnergy", p.internal_energy, n);
+  write_field(target, at, "SmoothingLength", p.smoothing_length, n);
+  write_field(target, at, "ParticleIDs", p.particle_id, n);
+  write_field(target, at, "MaterialIDs", p.material_id, n);
+  write_field(target, at, "PseudoMass", p.pseudo_mass, n);
+  write_field(target, at, "Density", p.density, n);
+}
+
+void write_materials(const Target& target, const Location& file, const std::vector<Material>& materials) {
+  const Handle group = create_group(target, file, "Materials");
+  const Location at{group.get(), "/Materials"};
+  for (std::size_t k = 0; k < materials.size(); ++k) {
+    const Handle material_group = create_group(target, at, std::to_string(k));
+    const Location material_at{material_group.get(), child_path(at, std::to_string(k))};
+    write_string(target, material_at, "name", materials[k].name);
+    write_string(target, material_at, "eos", materials[k].eos);
+    for (const auto& [name, value] : materials[k].parameters) write_scalar(target, material_at, name, value);
+  }
+}
+
+void write_parameters(const Target& target, const Location& file, const RunConfig& config) {
+  const Handle group = create_group(target, file, "Parameters");
+  const Location at{group.get(), "/Parameters"};
+  for_each_parameter(config, [&target, &at](std::string_view parameter, const auto& value, std::string_view) {
+    const std::string name(parameter);
+    using Value = std::decay_t<decltype(value)>;
+    if constexpr (std::is_same_v<Value, std::string>) {
+      write_string(target, at, name, value);
+    } else if constexpr (std::is_same_v<Value, double>) {
+      write_scalar(target, at, name, value);
+    } else {
+      static_assert(std::is_same_v<Value, int>);
+      write_scalar<std::int32_t>(target, at, name, value);
+    }
+  });
+}
+
+template <int Dim>
+void write_checkpoint_group(const Target& target, const Location& file, const RunData<Dim>& data, std::size_t n) {
+  const Handle group = create_group(target, file, "Checkpoint");
+  const Location at{group.get(), "/Checkpoint"};
+  const ParticleSet<Dim>& p = data.particles;
+  write_vectors<Dim>(target, at, "acceleration", p.acceleration, n, static_cast<std::size_t>(Dim));
+  write_field(target, at, "internal_energy_rate", p.internal_energy_rate, n);
+  write_field(target, at, "pseudo_mass_rate", p.pseudo_mass_rate, n);
+  write_field(target, at, "pseudo_density_rate", p.pseudo_density_rate, n);
+  write_field(target, at, "density", p.density, n);
+  write_field(target, at, "pressure", p.pressure, n);
+  write_field(target, at, "sound_speed", p.sound_speed, n);
+  write_field(target, at, "number_density", p.number_density, n);
+  write_field(target, at, "grad_h_term", p.grad_h_term, n);
+  write_field(target, at, "velocity_divergence", p.velocity_divergence, n);
+  write_field(target, at, "velocity_curl", p.velocity_curl, n);
+  write_field(target, at, "balsara", p.balsara, n);
+  write_field(target, at, "signal_velocity", p.signal_velocity, n);
+  write_field(target, at, "diffusion_coefficient", p.diffusion_coefficient, n);
+  write_field(target, at, "neighbour_count", p.neighbour_count, n);
+  write_field(target, at, "pressure_clamped", p.pressure_clamped, n);
+  write_field(target, at, "pseudo_density", p.pseudo_density, n);
+
+  const RunState& state = data.state;
+  write_scalar(target, at, "time", state.time);
+  write_scalar(target, at, "step", state.step);
+  write_scalar(target, at, "next_frame", state.next_frame);
+  write_scalar(target, at, "next_output_time", state.next_output_time);
+  write_scalar(target, at, "next_checkpoint_time", state.next_checkpoint_time);
+  write_scalar<std::int32_t>(target, at, "has_smoothing_length", data.has_smoothing_length ? 1 : 0);
+  write_scalar<std::int32_t>(target, at, "has_pseudo_mass", data.has_pseudo_mass ? 1 : 0);
+  write_dataset(target, at, "frame_times", state.frame_times, 0);
+}
+
+template <int Dim>
+void write_checkpoint_file(const Target& target, const std::string& file_path, const RunData<Dim>& data,
+                           const std::string& code_version) {
+  const auto n = static_cast<std::size_t>(data.particles.size());
+  Handle file(target.check(H5Fcreate(file_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), file_path), H5Fclose);
+  const Location root{file.get(), "/"};
+  write_header(target, root, data, n);
+  write_particles(target, root, data.particles, n);
+  write_materials(target, root, data.config.materials);
+  write_parameters(target, root, data.config);
+  {
+    const Handle group = create_group(target, root, "Provenance");
+    const Location at{group.get(), "/Provenance"};
+    write_string(target, at, "scene", data.scene_text);
+    write_string(target, at, "code_version", code_version);
+  }
+  write_checkpoint_group(target, root, data, n);
+  if (!file.close()) throw OutputError(target.path + ": cannot finish " + file_path + ": " + hdf5_error_text());
+}
+
+}  // namespace
+
+int read_dimension(const std::string& path) {
+  const QuietHdf5Errors quiet;
+  const Source source{path};
+  const Handle file = open_file(source);
+  return read_dimension_of(source, file.get());
+}
+
+template <int Dim>
+RunData<Dim> read_run_file(const std::string& path, const RunConfig& defaults) {
+  const QuietHdf5Errors quiet;
+  const Source source{path};
+  const Handle file = open_file(source);
+  const Location root{file.get(), "/"};
+  const int dimension = read_dimension_of(source, file.get());
+  if (dimension != Dim) {
+    source.fail("/Header attribute Dimension",
+                "is " + std::to_string(dimension) + ", but the file was read as a " + std::to_string(Dim) + "-D run");
+  }
+  RunData<Dim> data;
+  data.config = defaults;
+  const Handle header = open_group(source, root, "Header", "the SWIFT/Gadget header with BoxSize");
+  const Location header_at{header.get(), "/Header"};
+  data.box = read_box<Dim>(source, header_at);
+  if (has_attribute(header_at.id, "Time")) data.state.time = read_number(source, header_at, "Time");
+  std::optional<Handle> checkpoint_group;
+  std::optional<CheckpointFlags> checkpoint_flags;
+  if (has_link(file.get(), "Checkpoint")) {
+    checkpoint_group.emplace(open_group(source, root, "Checkpoint", "the integrator state of a checkpoint"));
+    checkpoint_flags = read_checkpoint_flags(source, {checkpoint_group->get(), "/Checkpoint"});
+  }
+  read_particles(source, file.get(), checkpoint_flags, data);
+  check_particle_count(source, header_at, static_cast<std::size_t>(data.particles.size()));
+  read_parameters(source, file.get(), data.config);
+  read_materials(source, file.get(), data.config);
+  check_material_ids(source, data.particles.material_id, data.config.materials.size());
+  if (has_link(file.get(), "Provenance")) {
+    const Handle provenance = open_group(source, root, "Provenance", "scene and code_version");
+    const Location at{provenance.get(), "/Provenance"};
+    if (has_attribute(at.id, "scene")) data.scene_text = read_string(source, at, "scene");
+  }
+  if (checkpoint_group) read_checkpoint(source, {checkpoint_group->get(), "/Checkpoint"}, data);
+  return data;
+}
+
+template <int Dim>
+void write_checkpoint(const std::string& path, const RunData<Dim>& data, const std::string& code_version) {
+  const QuietHdf5Errors quiet;
+  const Target target{path};
+  const std::string temporary = path + ".tmp";
+  std::error_code ignored;
+  try {
+    write_checkpoint_file(target, temporary, data, code_version);
+  } catch (...) {
+    std::filesystem::remove(temporary, ignored);
+    throw;
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) {
+    std::filesystem::remove(temporary, ignored);
+    throw OutputError(path + ": cannot move " + temporary + " into place: " + error.message());
+  }
+}
+
+template RunData<1> read_run_file<1>(const std::string&, const RunConfig&);
+template RunData<2> read_run_file<2>(const std::string&, const RunConfig&);
+template RunData<3> read_run_file<3>(const std::string&, const RunConfig&);
+template void write_checkpoint<1>(const std::string&, const RunData<1>&, const std::string&);
+template void write_checkpoint<2>(const std::string&, const RunData<2>&, const std::string&);
+template void write_checkpoint<3>(const std::string&, const RunData<3>&, const std::string&);
+
+}  // namespace spsph::io

@@ -1,0 +1,48 @@
+// HDF5 run files and checkpoints (SWIFT/Gadget layout plus our additions; README "Run file").
+#pragma once
+
+#include "core/box.hpp"
+#include "core/config.hpp"
+#include "core/particles.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace spsph::io {
+
+/// Where the integration stands; all zero for a fresh run file.
+struct RunState {
+  double time = 0.0;
+  std::int64_t step = 0;
+  std::int64_t next_frame = 0;          // index of the next VTU frame to write
+  double next_output_time = 0.0;
+  double next_checkpoint_time = 0.0;
+  std::vector<double> frame_times;      // physical time of every frame written so far
+  bool from_checkpoint = false;         // true when read from a checkpoint (/Checkpoint present)
+};
+
+template <int Dim>
+struct RunData {
+  ParticleSet<Dim> particles;
+  Box<Dim> box;
+  RunConfig config;
+  RunState state;
+  bool has_pseudo_mass = false;  // /PartType0/PseudoMass present
+  bool has_smoothing_length = false;
+  std::string scene_text;        // /Provenance scene, empty when absent
+};
+
+/// /Header attribute Dimension (1, 2 or 3; 3 when absent, as in SWIFT). Throws InputError.
+int read_dimension(const std::string& path);
+
+/// Reads a run file or checkpoint. Values in /Parameters and /Materials override `defaults`.
+/// Throws InputError naming the file, the dataset or attribute, and what was expected.
+template <int Dim>
+RunData<Dim> read_run_file(const std::string& path, const RunConfig& defaults);
+
+/// Writes a restartable checkpoint atomically (temporary file, then rename).
+template <int Dim>
+void write_checkpoint(const std::string& path, const RunData<Dim>& data, const std::string& code_version);
+
+}  // namespace spsph::io

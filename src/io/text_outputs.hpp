@@ -1,0 +1,43 @@
+// diagnostics.csv and run.json.
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace spsph::io {
+
+/// Appends one row per step to `<dir>/diagnostics.csv`. On restart, rows after `keep_until_step`
+/// are dropped first so that the file continues exactly as an uninterrupted run would have written it.
+class DiagnosticsWriter {
+ public:
+  DiagnosticsWriter(const std::string& path, std::vector<std::string> columns, std::int64_t keep_until_step,
+                    bool restart);
+  void write_row(const std::vector<double>& values);  // values in column order; step column written as integer
+  void flush();
+
+ private:
+  std::string path_;
+  std::vector<std::string> columns_;
+  std::ofstream out_;
+};
+
+/// A flat JSON object built in order; values are numbers, strings or nested objects.
+class JsonObject {
+ public:
+  JsonObject& add(const std::string& key, double value);
+  JsonObject& add(const std::string& key, std::int64_t value);
+  JsonObject& add(const std::string& key, const std::string& value);
+  JsonObject& add(const std::string& key, const JsonObject& value);
+  [[nodiscard]] std::string str(int indent = 0) const;
+
+ private:
+  std::vector<std::pair<std::string, std::string>> items_;  // key, encoded value
+};
+
+/// Writes text to `path` atomically (temporary file in the same folder, then rename).
+void write_file_atomically(const std::string& path, const std::string& text);
+
+}  // namespace spsph::io

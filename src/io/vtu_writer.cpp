@@ -1,0 +1,202 @@
+// VTU particle frames and the .pvd index (see vtu_writer.hpp).
+#include "io/vtu_writer.hpp"
+
+#include "core/errors.hpp"
+#include "io/text_outputs.hpp"
+
+#include <vtkCallbackCommand.h>
+#include <vtkCellArray.h>
+#include <vtkCellType.h>
+#include <vtkDoubleArray.h>
+#include <vtkExecutive.h>
+#include <vtkErrorCode.h>
+#include <vtkFieldData.h>
+#include <vtkIdTypeArray.h>
+#include <vtkIntArray.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkSmartPointer.h>
+#include <vtkTypeInt64Array.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridWriter.h>
+
+#include <algorithm>
+#include <array>
+#include <cinttypes>
+#include <cstdio>
+#include <filesystem>
+#include <numeric>
+#include <stdexcept>
+
+namespace spsph::io {
+namespace {
+
+constexpr std::array<std::string_view, 12> point_data_names{
+    "density",        "pressure",    "internal_energy", "velocity",    "mass",        "smoothing_length",
+    "pseudo_density", "pseudo_mass", "material_id",     "particle_id", "sound_speed", "neighbour_count"};
+
+/// zlib level 1: about 2x faster than level 5 for 2 % larger files (ENVIRONMENT.md, 100k particles).
+constexpr int compression_level = 1;
+
+void check_size(std::string_view name, std::size_t size, std::size_t n) {
+  if (size != n) {
+    throw std::invalid_argument("write_vtu_frame: field " + std::string(name) + " has " + std::to_string(size) +
+                                " entries for " + std::to_string(n) + " particles");
+  }
+}
+
+/// A one-component VTK array holding a copy of `values`.
+template <class Array, class T>
+vtkSmartPointer<vtkAbstractArray> scalar_array(std::string_view name, const std::vector<T>& values, std::size_t n) {
+  check_size(name, values.size(), n);
+  auto array = vtkSmartPointer<Array>::New();
+  array->SetName(std::string(name).c_str());
+  array->SetNumberOfComponents(1);
+  array->SetNumberOfTuples(static_cast<vtkIdType>(n));
+  std::copy(values.begin(), values.end(), array->GetPointer(0));
+  return array;
+}
+
+/// Three components per particle, zero beyond Dim (ParaView's vectors are 3-D).
+template <int Dim>
+vtkSmartPointer<vtkDoubleArray> vector_array(std::string_view name, const std::vector<Vec<Dim>>& vectors,
+                                             std::size_t n) {
+  check_size(name, vectors.size(), n);
+  auto array = vtkSmartPointer<vtkDoubleArray>::New();
+  array->SetName(std::string(name).c_str());
+  array->SetNumberOfComponents(3);
+  array->SetNumberOfTuples(static_cast<vtkIdType>(n));
+  array->Fill(0.0);
+  double* out = array->GetPointer(0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int a = 0; a < Dim; ++a) out[3 * i + static_cast<std::size_t>(a)] = vectors[i][a];
+  }
+  return array;
+}
+
+template <int Dim>
+vtkSmartPointer<vtkAbstractArray> point_data_array(std::string_view name, const ParticleSet<Dim>& p, std::size_t n) {
+  if (name == "density") return scalar_array<vtkDoubleArray>(name, p.density, n);
+  if (name == "pressure") return scalar_array<vtkDoubleArray>(name, p.pressure, n);
+  if (name == "internal_energy") return scalar_array<vtkDoubleArray>(name, p.internal_energy, n);
+  if (name == "velocity") return vector_array<Dim>(name, p.velocity, n);
+  if (name == "mass") return scalar_array<vtkDoubleArray>(name, p.mass, n);
+  if (name == "smoothing_length") return scalar_array<vtkDoubleArray>(name, p.smoothing_length, n);
+  if (name == "pseudo_density") return scalar_array<vtkDoubleArray>(name, p.pseudo_density, n);
+  if (name == "pseudo_mass") return scalar_array<vtkDoubleArray>(name, p.pseudo_mass, n);
+  if (name == "material_id") return scalar_array<vtkIntArray>(name, p.material_id, n);
+  if (name == "particle_id") return scalar_array<vtkTypeInt64Array>(name, p.particle_id, n);
+  if (name == "sound_speed") return scalar_array<vtkDoubleArray>(name, p.sound_speed, n);
+  if (name == "neighbour_count") return scalar_array<vtkIntArray>(name, p.neighbour_count, n);
+  std::string valid;
+  for (const auto known : point_data_names) valid += (valid.empty() ? "" : ", ") + std::string(known);
+  throw std::invalid_argument("write_vtu_frame: unknown field '" + std::string(name) + "'; valid fields: " + valid);
+}
+
+template <int Dim>
+vtkSmartPointer<vtkUnstructuredGrid> particle_grid(const ParticleSet<Dim>& particles, double time,
+                                                   const std::vector<std::string_view>& fields) {
+  const auto n = static_cast<std::size_t>(particles.size());
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetData(vector_array<Dim>("Points", particles.position, n));  // points are 3-D, zero beyond Dim
+  // One VTK_VERTEX per particle: cell i holds point i.
+  auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
+  offsets->SetNumberOfTuples(static_cast<vtkIdType>(n + 1));
+  auto connectivity = vtkSmartPointer<vtkIdTypeArray>::New();
+  connectivity->SetNumberOfTuples(static_cast<vtkIdType>(n));
+  std::iota(offsets->GetPointer(0), offsets->GetPointer(0) + n + 1, vtkIdType{0});
+  std::iota(connectivity->GetPointer(0), connectivity->GetPointer(0) + n, vtkIdType{0});
+  auto cells = vtkSmartPointer<vtkCellArray>::New();
+  cells->SetData(offsets, connectivity);
+
+  auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  grid->SetPoints(points);
+  grid->SetCells(VTK_VERTEX, cells);
+  for (const auto name : fields) grid->GetPointData()->AddArray(point_data_array<Dim>(name, particles, n));
+
+  auto time_value = vtkSmartPointer<vtkDoubleArray>::New();
+  time_value->SetName("TimeValue");
+  time_value->SetNumberOfTuples(1);
+  time_value->SetValue(0, time);
+  grid->GetFieldData()->AddArray(time_value);
+  return grid;
+}
+
+/// Takes the error messages VTK would print ("ERROR: In file, line n\nClass (0x..): text\n"), keeping the text
+/// for the OutputError; with no client data the message is dropped (the executive's follow-up report).
+void collect_vtk_error(vtkObject*, unsigned long, void* client_data, void* call_data) {
+  if (client_data == nullptr || call_data == nullptr) return;
+  const std::string message(static_cast<const char*>(call_data));
+  const auto text_begin = message.find("): ");
+  const std::string text = text_begin == std::string::npos
+                               ? message
+                               : message.substr(text_begin + 3, message.find('\n', text_begin) - text_begin - 3);
+  auto& messages = *static_cast<std::string*>(client_data);
+  messages += (messages.empty() ? "" : "; ") + text;
+}
+
+}  // namespace
+
+template <int Dim>
+void write_vtu_frame(const std::string& path, const ParticleSet<Dim>& particles, double time,
+                     const std::vector<std::string_view>& fields) {
+  const auto grid = particle_grid(particles, time, fields);
+  const std::string temporary = path + ".tmp.vtu";
+  auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+  writer->SetFileName(temporary.c_str());
+  writer->SetInputData(grid);
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();
+  writer->SetHeaderTypeToUInt64();
+  writer->SetCompressorTypeToZLib();
+  writer->SetCompressionLevel(compression_level);
+  std::string vtk_errors;
+  auto on_error = vtkSmartPointer<vtkCallbackCommand>::New();
+  on_error->SetCallback(collect_vtk_error);
+  on_error->SetClientData(&vtk_errors);
+  auto drop_error = vtkSmartPointer<vtkCallbackCommand>::New();
+  drop_error->SetCallback(collect_vtk_error);
+  writer->AddObserver(vtkCommand::ErrorEvent, on_error);
+  writer->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, drop_error);
+  std::error_code ignored;
+  if (writer->Write() != 1 || writer->GetErrorCode() != vtkErrorCode::NoError) {
+    std::filesystem::remove(temporary, ignored);
+    throw OutputError(path + ": cannot write the VTU frame " + temporary + ": " + vtk_errors);
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) {
+    std::filesystem::remove(temporary, ignored);
+    throw OutputError(path + ": cannot move " + temporary + " into place: " + error.message());
+  }
+}
+
+void write_pvd(const std::string& directory, const std::vector<double>& frame_times) {
+  std::string text =
+      "<?xml version=\"1.0\"?>\n"
+      "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      "  <Collection>\n";
+  for (std::size_t k = 0; k < frame_times.size(); ++k) {
+    std::array<char, 32> time{};
+    std::snprintf(time.data(), time.size(), "%.17g", frame_times[k]);
+    text += "    <DataSet timestep=\"" + std::string(time.data()) + "\" group=\"\" part=\"0\" file=\"" +
+            frame_file_name(static_cast<std::int64_t>(k)) + "\"/>\n";
+  }
+  text += "  </Collection>\n</VTKFile>\n";
+  write_file_atomically((std::filesystem::path(directory) / "particles.pvd").string(), text);
+}
+
+std::string frame_file_name(std::int64_t frame) {
+  std::array<char, 40> name{};
+  std::snprintf(name.data(), name.size(), "particles_%06" PRId64 ".vtu", frame);
+  return name.data();
+}
+
+template void write_vtu_frame<1>(const std::string&, const ParticleSet<1>&, double,
+                                 const std::vector<std::string_view>&);
+template void write_vtu_frame<2>(const std::string&, const ParticleSet<2>&, double,
+                                 const std::vector<std::string_view>&);
+template void write_vtu_frame<3>(const std::string&, const ParticleSet<3>&, double,
+                                 const std::vector<std::string_view>&);
+
+}  // namespace spsph::io

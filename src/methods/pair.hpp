@@ -1,0 +1,64 @@
+// What the generic driver hands to a method's per-pair and per-particle functions.
+#pragma once
+
+#include "core/config.hpp"
+#include "core/particles.hpp"
+#include "eos/eos.hpp"
+
+#include <vector>
+
+namespace spsph {
+
+/// Geometry of one interacting pair, computed once by the driver.
+template <int Dim>
+struct PairGeom {
+  Index i = 0;
+  Index j = 0;
+  Vec<Dim> r_ij = Vec<Dim>::Zero();     // r_i - r_j (minimum image)
+  double r = 0.0;                        // |r_ij|
+  Vec<Dim> grad_w_i = Vec<Dim>::Zero();  // grad_i W(r_ij, h_i)
+  Vec<Dim> grad_w_j = Vec<Dim>::Zero();  // grad_i W(r_ij, h_j)
+};
+
+/// Parameters of the dissipative and method-specific terms, resolved once from the RunConfig.
+struct MethodParameters {
+  double viscosity_alpha = 1.0;
+  double viscosity_beta = 3.0;
+  bool balsara_switch = true;
+  double diffusion_alpha = 0.0;
+  enum class SpsphVariant { summed, integrated, printed_sign } spsph_variant = SpsphVariant::summed;
+  bool grad_h = true;
+};
+
+/// Read-only view of what the force pass needs: particles plus the volume weights x_i.
+template <int Dim>
+struct ForceView {
+  const ParticleSet<Dim>& particles;
+  const std::vector<double>& volume_weight;  // x_i of dV_i = x_i / y_i
+  const MethodParameters& parameters;
+};
+
+/// Sums of the density pass for particle i at its final h (only the end step writes particle i).
+template <int Dim>
+struct DensityAcc {
+  double number_density = 0.0;  // n_i = sum_j W(r_ij, h_i)
+  double dn_dh = 0.0;
+  double weighted_density = 0.0;  // y_i = sum_j x_j W(r_ij, h_i)
+  double dy_dh = 0.0;
+  double divergence_sum = 0.0;  // sum_j x_j v_ij . grad_i W_ij
+  Eigen::Matrix<double, (Dim == 3 ? 3 : 1), 1> curl_sum = Eigen::Matrix<double, (Dim == 3 ? 3 : 1), 1>::Zero();
+  int neighbours = 0;
+};
+
+/// Accumulated right-hand sides of particle i in the force pass.
+template <int Dim>
+struct ForceAcc {
+  Vec<Dim> acceleration = Vec<Dim>::Zero();
+  double du_dt = 0.0;
+  double pseudo_mass_rate = 0.0;     // dZ/dt
+  double pseudo_density_rate = 0.0;  // dy/dt (integrated variant)
+  double signal_velocity = 0.0;      // max_j v_sig,ij
+  double diffusion_coefficient = 0.0;  // max_j D_ij
+};
+
+}  // namespace spsph

@@ -1,0 +1,15 @@
+// The one registration point for methods: the solver's --method choices, --list-methods (which the
+// pipeline reads), the output fields and the typed tests all derive from this list.
+#pragma once
+
+#include "methods/disph/disph.hpp"
+#include "methods/spsph/spsph.hpp"
+#include "methods/ssph/ssph.hpp"
+
+#include <tuple>
+
+namespace spsph {
+
+using AllMethods = std::tuple<Ssph, Disph, Spsph>;
+
+}  // namespace spsph

@@ -1,0 +1,57 @@
+// SPH with smoothed pseudo-density (Yamamoto, seed note; Yamamoto, Saitoh & Makino 2015, PASJ 67, 37).
+#pragma once
+
+#include "methods/general_volume.hpp"
+#include "methods/output_fields.hpp"
+#include "physics/diffusion.hpp"
+#include "physics/viscosity.hpp"
+
+#include <algorithm>
+#include <string_view>
+
+namespace spsph {
+
+struct Spsph {
+  static constexpr std::string_view name = "spsph";
+  static constexpr std::string_view description = "SPH with smoothed pseudo-density (pseudo-mass Z, y = sum Z W)";
+  static constexpr bool evolves_pseudo_mass = true;
+  static constexpr bool integrates_pseudo_density = true;  // only in the 'integrated' variant (see driver)
+
+  static std::vector<std::string_view> output_fields() {
+    auto fields = common_output_fields();
+    fields.push_back("pseudo_density");
+    fields.push_back("pseudo_mass");
+    return fields;
+  }
+
+  /// x_i = Z_i: dV_i = Z_i / y_i, y_i = sum_j Z_j W(r_ij, h_i)   (seed eqs. 5 and 9)
+  template <int Dim>
+  static double volume_weight(const ParticleSet<Dim>& p, Index i, const EosTable& /*eos*/) {
+    return p.pseudo_mass[static_cast<std::size_t>(i)];
+  }
+
+  /// Seed eq. (10) with grad-h terms and its energy equation, viscosity, and the y-diffusion carried by Z:
+  ///   dZ_i/dt = +D (Z_i/y_i) (lap y)_i   (seed eq. 8 with the sign of METHOD.md's errata; printed_sign: -D)
+  ///   dy_i/dt = -y_i (div v)_i + D (lap y)_i   (seed eq. 6, starred; integrated variant only)
+  template <int Dim>
+  static void force_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
+    general_volume::pressure_pair(view, g, acc);
+    viscosity::viscosity_pair(view, g, acc);
+    const auto& prm = view.parameters;
+    const bool integrated = prm.spsph_variant == MethodParameters::SpsphVariant::integrated;
+    if (integrated) acc.pseudo_density_rate += general_volume::continuity_pair(view, g);
+    if (prm.diffusion_alpha <= 0.0) return;
+    const auto& p = view.particles;
+    const auto i = static_cast<std::size_t>(g.i);
+    const auto j = static_cast<std::size_t>(g.j);
+    const double d_ij = diffusion::coefficient(prm.diffusion_alpha, p.smoothing_length[i], p.smoothing_length[j],
+                                               p.sound_speed[i], p.sound_speed[j]);
+    const double sign = prm.spsph_variant == MethodParameters::SpsphVariant::printed_sign ? -1.0 : 1.0;
+    const double lap_term = sign * diffusion::laplacian_pair(view, g, d_ij);
+    acc.pseudo_mass_rate += (p.pseudo_mass[i] / p.pseudo_density[i]) * lap_term;
+    if (integrated) acc.pseudo_density_rate += lap_term;
+    acc.diffusion_coefficient = std::max(acc.diffusion_coefficient, d_ij);
+  }
+};
+
+}  // namespace spsph

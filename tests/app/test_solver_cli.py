@@ -1,0 +1,229 @@
+"""The solver binary end to end: bad inputs, SWIFT's own IC layout, restarts, exit codes."""
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+SOLVER = os.environ.get("SPSPH_SOLVER", "")
+pytestmark = pytest.mark.skipif(not SOLVER, reason="SPSPH_SOLVER not set (ctest always sets it)")
+
+EXIT_BAD_INPUT = 2
+EXIT_UNSTABLE = 3
+
+
+def square_ic(path: Path, n: int = 16, jitter: float = 0.01, layout: str = "ours") -> None:
+    """The seed's hydrostatic square (METHOD.md section 3) at n x n, in our layout or SWIFT's exactly."""
+    dx = 1.0 / n
+    gamma = 5.0 / 3.0
+    centres = (np.arange(n) + 0.5) * dx
+    x, y = np.meshgrid(centres, centres, indexing="ij")
+    x, y = x.ravel(), y.ravel()
+    dense = (np.abs(x - 0.5) <= 0.25) & (np.abs(y - 0.5) <= 0.25)
+    rng = np.random.default_rng(1)
+    x = (x + jitter * dx * rng.uniform(-1, 1, x.size)) % 1.0
+    y = (y + jitter * dx * rng.uniform(-1, 1, y.size)) % 1.0
+    rho = np.where(dense, 4.0, 1.0)
+    count = x.size
+    pos = np.zeros((count, 3))
+    pos[:, 0], pos[:, 1] = x, y
+    with h5py.File(path, "w") as f:
+        header = f.create_group("Header")
+        header.attrs["Dimension"] = 2
+        header.attrs["NumPart_Total"] = [count, 0, 0, 0, 0, 0]
+        header.attrs["Time"] = 0.0
+        part = f.create_group("PartType0")
+        if layout == "swift":  # exactly as SWIFT's examples/HydroTests/SquareTest_2D/makeIC*.py write it
+            header.attrs["BoxSize"] = [1.0, 1.0, 0.2]
+            header.attrs["NumPart_Total_HighWord"] = [0, 0, 0, 0, 0, 0]
+            header.attrs["Flag_Entropy_ICs"] = [0, 0, 0, 0, 0, 0]
+            part.create_dataset("Coordinates", data=pos, dtype="d")
+            part.create_dataset("Velocities", data=np.zeros((count, 3)), dtype="f")
+            part.create_dataset("Masses", data=(rho * dx * dx).reshape(count, 1), dtype="f")
+            part.create_dataset("SmoothingLength", data=np.full((count, 1), dx), dtype="f")
+            part.create_dataset("InternalEnergy", data=(2.5 / ((gamma - 1) * rho)).reshape(count, 1), dtype="f")
+            part.create_dataset("ParticleIDs", data=np.arange(1, count + 1).reshape(count, 1), dtype="L")
+            return
+        header.attrs["BoxSize"] = [1.0, 1.0, 1.0]
+        part["Coordinates"] = pos
+        part["Velocities"] = np.zeros((count, 3))
+        part["Masses"] = rho * dx * dx
+        part["InternalEnergy"] = 2.5 / ((gamma - 1) * rho)
+        part["SmoothingLength"] = np.full(count, 1.2348 * dx)
+        part["ParticleIDs"] = np.arange(count, dtype=np.int64)
+        part["PseudoMass"] = np.full(count, dx * dx)
+        part["MaterialIDs"] = dense.astype(np.int32)
+        materials = f.create_group("Materials")
+        for k, name in enumerate(["ambient", "dense"]):
+            g = materials.create_group(str(k))
+            g.attrs["name"] = name
+            g.attrs["eos"] = "ideal_gas"
+            g.attrs["gamma"] = gamma
+        params = f.create_group("Parameters")
+        params.attrs["end_time"] = 0.1
+        params.attrs["output_interval"] = 0.05
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([SOLVER, "--quiet", *args], capture_output=True, text=True, timeout=600)
+
+
+def test_swift_layout_runs_unchanged(tmp_path: Path) -> None:
+    ic = tmp_path / "square.hdf5"
+    square_ic(ic, layout="swift")
+    out = tmp_path / "out"
+    result = run(str(ic), "--output", str(out), "--end-time", "0.05", "--output-interval", "0.05")
+    assert result.returncode == 0, result.stderr
+    info = json.loads((out / "run.json").read_text())
+    assert info["outcome"] == "completed" and info["particles"] == 256
+    assert (out / "particles_000001.vtu").exists()
+    pvd = (out / "particles.pvd").read_text()
+    assert 'timestep="0.050000000000000003"' in pvd or 'timestep="0.05"' in pvd
+
+
+def test_outputs_and_physical_time(tmp_path: Path) -> None:
+    ic = tmp_path / "run.h5"
+    square_ic(ic)
+    out = tmp_path / "out"
+    result = run(str(ic), "--output", str(out), "--method", "spsph")
+    assert result.returncode == 0, result.stderr
+    names = sorted(p.name for p in out.iterdir())
+    assert "particles.pvd" in names and "diagnostics.csv" in names and "run.json" in names
+    assert [n for n in names if n.endswith(".vtu")] == [f"particles_{k:06d}.vtu" for k in range(3)]
+    assert not [n for n in names if ".tmp" in n], "temporary files left behind"
+    rows = np.genfromtxt(out / "diagnostics.csv", delimiter=",", names=True)
+    assert rows["time"][-1] == pytest.approx(0.1, abs=1e-15)
+    assert np.all(np.diff(rows["step"]) == 1)
+
+
+def checkpoint_arrays(path: Path) -> dict:
+    arrays = {}
+    with h5py.File(path, "r") as f:
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset):
+                arrays[name] = obj[()]
+        f.visititems(visit)
+    return arrays
+
+
+@pytest.mark.parametrize("method", ["ssph", "disph", "spsph"])
+def test_restart_is_bit_identical(tmp_path: Path, method: str) -> None:
+    ic = tmp_path / "run.h5"
+    square_ic(ic)
+    common = ["--method", method, "--end-time", "0.2", "--output-interval", "0.05", "--checkpoint-interval", "0.1",
+              "--threads", "2", "--diffusion-alpha", "0.1"]
+    full = tmp_path / "full"
+    assert run(str(ic), "--output", str(full), *common).returncode == 0
+    checkpoints = sorted(full.glob("checkpoint_*.h5"))
+    assert len(checkpoints) == 2  # at t = 0.1 and at the end
+    resumed = tmp_path / "resumed"
+    resumed.mkdir()
+    shutil.copy(checkpoints[0], resumed / checkpoints[0].name)
+    result = run(str(resumed / checkpoints[0].name), "--restart", "--output", str(resumed), *common)
+    assert result.returncode == 0, result.stderr
+    final_full = checkpoint_arrays(checkpoints[-1])
+    final_resumed = checkpoint_arrays(resumed / checkpoints[-1].name)
+    assert final_full.keys() == final_resumed.keys()
+    for name, value in final_full.items():
+        assert np.array_equal(value, final_resumed[name]), f"{name} differs after restart"
+    # The diagnostics after the restart point are the same rows, to the last digit.
+    full_rows = (full / "diagnostics.csv").read_text().splitlines()
+    resumed_rows = (resumed / "diagnostics.csv").read_text().splitlines()
+    assert full_rows[-5:] == resumed_rows[-5:]
+
+
+def corrupt(ic: Path, edit) -> None:
+    with h5py.File(ic, "r+") as f:
+        edit(f)
+
+
+def set_dataset(name: str, values_of):
+    def edit(f):
+        data = values_of(f["PartType0"][name][()])
+        del f["PartType0"][name]
+        f["PartType0"][name] = data
+    return edit
+
+
+def nan_first(a):
+    a = a.copy()
+    a[3, 0] = np.nan
+    return a
+
+
+def negative_mass(a):
+    a = a.copy()
+    a[5] = -1.0
+    return a
+
+
+def outside(a):
+    a = a.copy()
+    a[7, 0] = 1.7
+    return a
+
+
+@pytest.mark.parametrize(
+    "case,edit,expected",
+    [
+        ("missing dataset", lambda f: f["PartType0"].__delitem__("InternalEnergy"), "InternalEnergy"),
+        ("nan in positions", set_dataset("Coordinates", nan_first), "Coordinates"),
+        ("negative mass", set_dataset("Masses", negative_mass), "Masses"),
+        ("outside the box", set_dataset("Coordinates", outside), "box"),
+        ("zero particles", None, "particles"),
+    ],
+)
+def test_bad_run_files_name_the_problem(tmp_path: Path, case: str, edit, expected: str) -> None:
+    ic = tmp_path / "bad.h5"
+    square_ic(ic)
+    if case == "zero particles":
+        with h5py.File(ic, "r+") as f:
+            for name in list(f["PartType0"].keys()):
+                shape = f["PartType0"][name].shape
+                del f["PartType0"][name]
+                f["PartType0"].create_dataset(name, shape=(0,) + shape[1:], dtype="f8")
+    else:
+        corrupt(ic, edit)
+    result = run(str(ic), "--output", str(tmp_path / "out"))
+    assert result.returncode == EXIT_BAD_INPUT, (case, result.stderr)
+    assert expected in result.stderr and str(ic) in result.stderr, result.stderr
+    assert not (tmp_path / "out" / "particles.pvd").exists()
+
+
+def test_unreadable_file_and_bad_options(tmp_path: Path) -> None:
+    missing = run(str(tmp_path / "nope.h5"))
+    assert missing.returncode == EXIT_BAD_INPUT and "nope.h5" in missing.stderr
+    text = tmp_path / "text.h5"
+    text.write_text("not hdf5")
+    assert run(str(text)).returncode == EXIT_BAD_INPUT
+    ic = tmp_path / "run.h5"
+    square_ic(ic)
+    unknown = run(str(ic), "--no-such-option", "1")
+    assert unknown.returncode == EXIT_BAD_INPUT and "--no-such-option" in unknown.stderr
+    bad_method = run(str(ic), "--method", "sph2000", "--output", str(tmp_path / "o"))
+    assert bad_method.returncode == EXIT_BAD_INPUT
+    assert "ssph, disph, spsph" in bad_method.stderr
+    bad_number = run(str(ic), "--cfl", "fast")
+    assert bad_number.returncode == EXIT_BAD_INPUT and "--cfl" in bad_number.stderr
+
+
+def test_printed_sign_goes_unstable_and_keeps_the_last_good_frame(tmp_path: Path) -> None:
+    """The seed's printed anti-diffusion sign (METHOD.md errata) must fail, and fail cleanly."""
+    ic = tmp_path / "run.h5"
+    square_ic(ic, n=24, jitter=0.1)
+    out = tmp_path / "out"
+    result = run(str(ic), "--output", str(out), "--method", "spsph", "--spsph-variant", "printed_sign",
+                 "--diffusion-alpha", "1", "--end-time", "3", "--output-interval", "0.02")
+    assert result.returncode == EXIT_UNSTABLE, result.stderr
+    assert "particle" in result.stderr and "t =" in result.stderr
+    info = json.loads((out / "run.json").read_text())
+    assert info["outcome"] == "unstable" and info["message"]
+    frames = sorted(out.glob("particles_*.vtu"))
+    pvd = (out / "particles.pvd").read_text()
+    assert pvd.count("<DataSet") == len(frames) >= 1  # the index lists exactly the good frames written
+    for frame in frames:
+        assert frame.stat().st_size > 0

@@ -1,0 +1,68 @@
+// Density and force loop rates, reported as pair interactions per second (counter "pairs/s").
+#include "core/hydro.hpp"
+#include "methods/registry.hpp"
+#include "support/lattice.hpp"
+
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+namespace spsph {
+namespace {
+
+/// The seed's square test set-up at n x n (jittered lattice, masses 4:1), cubic spline, eta = 1.2348.
+ParticleSet<2> square_test(int n) {
+  auto p = testing_support::lattice<2>(n, 1.0, 2.5 / (2.0 / 3.0), 0.01, 1u);
+  for (std::size_t k = 0; k < p.position.size(); ++k) {
+    const Vec<2> r = p.position[k] - Vec<2>(0.5, 0.5);
+    if (std::abs(r[0]) <= 0.25 && std::abs(r[1]) <= 0.25) {
+      p.mass[k] *= 4.0;
+      p.internal_energy[k] /= 4.0;
+    }
+  }
+  return p;
+}
+
+template <class Method>
+void density_loop(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  auto p = square_test(static_cast<int>(state.range(0)));
+  const auto box = testing_support::periodic_unit_box<2>();
+  RunConfig config;
+  Hydro<Method, 2, CubicSpline> hydro(p, box, config);
+  hydro.compute_density();
+  hydro.sort_particles();
+  double pairs = 0.0;
+  for (auto _ : state) {
+    hydro.compute_density();
+    for (auto c : p.neighbour_count) pairs += c;
+  }
+  state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
+}
+
+template <class Method>
+void force_loop(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  auto p = square_test(static_cast<int>(state.range(0)));
+  const auto box = testing_support::periodic_unit_box<2>();
+  RunConfig config;
+  Hydro<Method, 2, CubicSpline> hydro(p, box, config);
+  hydro.compute_density();
+  hydro.sort_particles();
+  hydro.compute_density();
+  double pairs = 0.0;
+  for (auto _ : state) {
+    hydro.compute_forces();
+    for (auto c : p.neighbour_count) pairs += c - 1;
+  }
+  state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
+}
+
+BENCHMARK_TEMPLATE(density_loop, Ssph)->Args({128, 1})->Args({128, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(force_loop, Ssph)->Args({128, 1})->Args({128, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(force_loop, Disph)->Args({128, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(force_loop, Spsph)->Args({128, 1})->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace spsph
+
+BENCHMARK_MAIN();

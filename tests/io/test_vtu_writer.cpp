@@ -1,0 +1,201 @@
+// VTU frames read back with VTK's own reader, and the .pvd collection.
+#include "io/vtu_writer.hpp"
+
+#include "core/errors.hpp"
+#include "io/io_test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <vtkCellType.h>
+#include <vtkDataArray.h>
+#include <vtkFieldData.h>
+#include <vtkPointData.h>
+#include <vtkSmartPointer.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLDataElement.h>
+#include <vtkXMLDataParser.h>
+#include <vtkXMLUnstructuredGridReader.h>
+
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace spsph::io {
+namespace {
+
+using test::read_text;
+using test::ScratchDirectory;
+
+const std::vector<std::string_view> all_fields{"density",     "pressure",         "internal_energy", "velocity",
+                                               "mass",        "smoothing_length", "pseudo_density",  "pseudo_mass",
+                                               "material_id", "particle_id",      "sound_speed",     "neighbour_count"};
+
+vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const std::string& path) {
+  auto reader = vtkSmartPointer<vtkXMLUnstructuredGridReader>::New();
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  return reader->GetOutput();
+}
+
+ParticleSet<2> sample_particles() {
+  Box<2> box;
+  return test::random_particles<2>(37, box, 7);
+}
+
+/// Component c of particle i of a one- or three-component array.
+double value(vtkDataArray* array, std::size_t i, int c = 0) {
+  return array->GetComponent(static_cast<vtkIdType>(i), c);
+}
+
+TEST(VtuFrame, ReadsBackWithEveryFieldPointsVerticesAndTime) {
+  const ScratchDirectory scratch;
+  const std::string path = scratch.file(frame_file_name(3));
+  const ParticleSet<2> particles = sample_particles();
+  write_vtu_frame<2>(path, particles, 0.1 + 0.2, all_fields);
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp.vtu"));
+
+  const auto grid = read_vtu(path);
+  const auto n = static_cast<std::size_t>(particles.size());
+  ASSERT_EQ(grid->GetNumberOfPoints(), particles.size());
+  ASSERT_EQ(grid->GetNumberOfCells(), particles.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto id = static_cast<vtkIdType>(i);
+    EXPECT_EQ(grid->GetCellType(id), VTK_VERTEX);
+    EXPECT_EQ(grid->GetCell(id)->GetPointId(0), id);
+    std::array<double, 3> r{};
+    grid->GetPoint(id, r.data());
+    // Raw binary float64: the values come back exactly.
+    EXPECT_EQ(r[0], particles.position[i][0]);
+    EXPECT_EQ(r[1], particles.position[i][1]);
+    EXPECT_EQ(r[2], 0.0);
+  }
+  vtkPointData* point_data = grid->GetPointData();
+  EXPECT_EQ(point_data->GetNumberOfArrays(), static_cast<int>(all_fields.size()));
+  const auto scalars = [&](const char* name, const std::vector<double>& expected) {
+    vtkDataArray* array = point_data->GetArray(name);
+    ASSERT_NE(array, nullptr) << name;
+    EXPECT_EQ(array->GetDataType(), VTK_DOUBLE) << name;
+    ASSERT_EQ(array->GetNumberOfComponents(), 1) << name;
+    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(value(array, i), expected[i]) << name << " " << i;
+  };
+  scalars("density", particles.density);
+  scalars("pressure", particles.pressure);
+  scalars("internal_energy", particles.internal_energy);
+  scalars("mass", particles.mass);
+  scalars("smoothing_length", particles.smoothing_length);
+  scalars("pseudo_density", particles.pseudo_density);
+  scalars("pseudo_mass", particles.pseudo_mass);
+  scalars("sound_speed", particles.sound_speed);
+
+  vtkDataArray* velocity = point_data->GetArray("velocity");
+  ASSERT_NE(velocity, nullptr);
+  ASSERT_EQ(velocity->GetNumberOfComponents(), 3);
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_EQ(value(velocity, i, 0), particles.velocity[i][0]);
+    EXPECT_EQ(value(velocity, i, 1), particles.velocity[i][1]);
+    EXPECT_EQ(value(velocity, i, 2), 0.0);
+  }
+  vtkDataArray* material = point_data->GetArray("material_id");
+  vtkDataArray* id = point_data->GetArray("particle_id");
+  vtkDataArray* neighbours = point_data->GetArray("neighbour_count");
+  ASSERT_TRUE(material != nullptr && id != nullptr && neighbours != nullptr);
+  EXPECT_EQ(material->GetDataType(), VTK_INT);
+  EXPECT_EQ(neighbours->GetDataType(), VTK_INT);
+  EXPECT_EQ(id->GetDataTypeSize(), 8);
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_EQ(material->GetTuple1(static_cast<vtkIdType>(i)), particles.material_id[i]);
+    EXPECT_EQ(neighbours->GetTuple1(static_cast<vtkIdType>(i)), particles.neighbour_count[i]);
+    // Ids above 2^53 do not fit a double: compare the integer value.
+    EXPECT_EQ(id->GetVariantValue(static_cast<vtkIdType>(i)).ToTypeInt64(), particles.particle_id[i]);
+  }
+  vtkDataArray* time = grid->GetFieldData()->GetArray("TimeValue");
+  ASSERT_NE(time, nullptr);
+  ASSERT_EQ(time->GetNumberOfTuples(), 1);
+  EXPECT_EQ(time->GetTuple1(0), 0.1 + 0.2);
+
+  // The contract's encoding: appended raw binary, zlib, 64-bit headers.
+  const std::string text = read_text(path);
+  EXPECT_NE(text.find("type=\"UnstructuredGrid\""), std::string::npos);
+  EXPECT_NE(text.find("header_type=\"UInt64\""), std::string::npos);
+  EXPECT_NE(text.find("compressor=\"vtkZLibDataCompressor\""), std::string::npos);
+  EXPECT_NE(text.find("format=\"appended\""), std::string::npos);
+  EXPECT_NE(text.find("<AppendedData encoding=\"raw\">"), std::string::npos);
+  EXPECT_NE(text.find("type=\"Int32\" Name=\"material_id\""), std::string::npos);
+  EXPECT_NE(text.find("type=\"Int64\" Name=\"particle_id\""), std::string::npos);
+  EXPECT_NE(text.find("type=\"Int32\" Name=\"neighbour_count\""), std::string::npos);
+  EXPECT_NE(text.find("type=\"Float64\" Name=\"density\""), std::string::npos);
+}
+
+TEST(VtuFrame, WritesOnlyTheRequestedFieldsIn3D) {
+  const ScratchDirectory scratch;
+  const std::string path = scratch.file("frame.vtu");
+  Box<3> box;
+  const ParticleSet<3> particles = test::random_particles<3>(5, box, 3);
+  write_vtu_frame<3>(path, particles, 2.0, {"density", "velocity"});
+  const auto grid = read_vtu(path);
+  EXPECT_EQ(grid->GetPointData()->GetNumberOfArrays(), 2);
+  EXPECT_EQ(grid->GetPointData()->GetArray("pressure"), nullptr);
+  EXPECT_EQ(grid->GetPointData()->GetArray("velocity")->GetComponent(4, 2), particles.velocity[4][2]);
+  std::array<double, 3> r{};
+  grid->GetPoint(4, r.data());
+  EXPECT_EQ(r[2], particles.position[4][2]);
+}
+
+TEST(VtuFrame, UnknownFieldIsRejected) {
+  const ScratchDirectory scratch;
+  const ParticleSet<2> particles = sample_particles();
+  EXPECT_THROW(write_vtu_frame<2>(scratch.file("frame.vtu"), particles, 0.0, {"densty"}), std::invalid_argument);
+}
+
+TEST(VtuFrame, UnwritablePathIsAnOutputError) {
+  const ScratchDirectory scratch;
+  const std::string path = (scratch.path() / "missing" / "frame.vtu").string();
+  const ParticleSet<2> particles = sample_particles();
+  try {
+    write_vtu_frame<2>(path, particles, 0.0, {"density"});
+    FAIL() << "expected OutputError";
+  } catch (const OutputError& error) {
+    EXPECT_NE(std::string(error.what()).find(path), std::string::npos) << error.what();
+  }
+}
+
+TEST(Pvd, ListsEveryFrameWithItsPhysicalTime) {
+  const ScratchDirectory scratch;
+  write_pvd(scratch.path().string(), {0.0, 0.1, 1.0 / 3.0});
+  const std::string path = scratch.file("particles.pvd");
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+
+  auto parser = vtkSmartPointer<vtkXMLDataParser>::New();
+  parser->SetFileName(path.c_str());
+  ASSERT_EQ(parser->Parse(), 1) << "not well-formed XML:\n" << read_text(path);
+  vtkXMLDataElement* root = parser->GetRootElement();
+  ASSERT_NE(root, nullptr);
+  EXPECT_STREQ(root->GetName(), "VTKFile");
+  EXPECT_STREQ(root->GetAttribute("type"), "Collection");
+  EXPECT_STREQ(root->GetAttribute("version"), "0.1");
+  vtkXMLDataElement* collection = root->FindNestedElementWithName("Collection");
+  ASSERT_NE(collection, nullptr);
+  ASSERT_EQ(collection->GetNumberOfNestedElements(), 3);
+  const std::vector<std::string> times{"0", "0.10000000000000001", "0.33333333333333331"};
+  for (int k = 0; k < 3; ++k) {
+    vtkXMLDataElement* dataset = collection->GetNestedElement(k);
+    EXPECT_STREQ(dataset->GetName(), "DataSet");
+    EXPECT_EQ(std::string(dataset->GetAttribute("timestep")), times[static_cast<std::size_t>(k)]);
+    EXPECT_EQ(std::string(dataset->GetAttribute("file")), frame_file_name(k));
+    EXPECT_STREQ(dataset->GetAttribute("part"), "0");
+  }
+  // vtkXMLDataParser drops empty attributes; ParaView's own .pvd files carry group="".
+  EXPECT_NE(read_text(path).find("<DataSet timestep=\"0.10000000000000001\" group=\"\" part=\"0\" "
+                                 "file=\"particles_000001.vtu\"/>"),
+            std::string::npos);
+}
+
+TEST(Pvd, FrameFileNamesHaveSixDigits) {
+  EXPECT_EQ(frame_file_name(0), "particles_000000.vtu");
+  EXPECT_EQ(frame_file_name(42), "particles_000042.vtu");
+  EXPECT_EQ(frame_file_name(1234567), "particles_1234567.vtu");
+}
+
+}  // namespace
+}  // namespace spsph::io

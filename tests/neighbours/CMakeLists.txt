@@ -1,0 +1,1 @@
+spsph_add_gtest(test_cell_list test_cell_list.cpp)
