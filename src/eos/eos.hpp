@@ -4,6 +4,7 @@
 #include "core/config.hpp"
 #include "core/errors.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <variant>
@@ -21,10 +22,23 @@ struct IdealGas {
   [[nodiscard]] double sound_speed(double /*rho*/, double u) const { return std::sqrt(gamma * (gamma - 1.0) * u); }
 };
 
-using Eos = std::variant<IdealGas>;
+/// Stiffened gas (liquids as a stiffened ideal gas); p_inf = 0 is the ideal gas.
+struct StiffenedGas {
+  static constexpr const char* name = "stiffened_gas";
+  double gamma = 7.0;
+  double p_inf = 0.0;
+  /// P = (gamma - 1) rho u - gamma p_inf   (Harlow & Amsden 1971, Los Alamos report LA-4700)
+  [[nodiscard]] double pressure(double rho, double u) const { return (gamma - 1.0) * rho * u - gamma * p_inf; }
+  /// c^2 = gamma (P + p_inf) / rho = gamma (gamma - 1) u; floored at 0 where u < 0
+  [[nodiscard]] double sound_speed(double /*rho*/, double u) const {
+    return std::sqrt(std::max(gamma * (gamma - 1.0) * u, 0.0));
+  }
+};
+
+using Eos = std::variant<IdealGas, StiffenedGas>;
 
 /// The names accepted for /Materials/<id> eos, for error messages.
-inline std::string eos_names() { return "ideal_gas"; }
+inline std::string eos_names() { return "ideal_gas, stiffened_gas"; }
 
 /// Builds the EoS of a material; unknown names and bad parameters throw InputError.
 inline Eos make_eos(const Material& material) {
@@ -38,6 +52,15 @@ inline Eos make_eos(const Material& material) {
       throw InputError("material '" + material.name + "': ideal_gas gamma must be > 1, got " + std::to_string(gamma));
     }
     return IdealGas{gamma};
+  }
+  if (material.eos == StiffenedGas::name) {
+    const double gamma = param("gamma", 7.0);
+    const double p_inf = param("p_inf", 0.0);
+    if (!(gamma > 1.0) || !(p_inf >= 0.0)) {
+      throw InputError("material '" + material.name + "': stiffened_gas needs gamma > 1 and p_inf >= 0, got gamma = " +
+                       std::to_string(gamma) + ", p_inf = " + std::to_string(p_inf));
+    }
+    return StiffenedGas{gamma, p_inf};
   }
   throw InputError("material '" + material.name + "': unknown eos '" + material.eos + "' (valid: " + eos_names() + ")");
 }

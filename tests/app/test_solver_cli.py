@@ -227,3 +227,32 @@ def test_printed_sign_goes_unstable_and_keeps_the_last_good_frame(tmp_path: Path
     assert pvd.count("<DataSet") == len(frames) >= 1  # the index lists exactly the good frames written
     for frame in frames:
         assert frame.stat().st_size > 0
+
+
+def test_sigint_writes_a_checkpoint_and_a_valid_index_then_resumes(tmp_path: Path) -> None:
+    """SIGINT/SIGTERM: the solver finishes the step, writes a checkpoint and the .pvd, and exits 5."""
+    import signal
+    import time
+    import xml.etree.ElementTree as ElementTree
+
+    ic = tmp_path / "run.h5"
+    square_ic(ic, n=32)
+    out = tmp_path / "out"
+    process = subprocess.Popen([SOLVER, "--quiet", str(ic), "--output", str(out), "--end-time", "50",
+                                "--output-interval", "0.01", "--threads", "1"], stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while not (out / "particles_000002.vtu").exists() and time.time() < deadline:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 5, stderr
+    info = json.loads((out / "run.json").read_text())
+    assert info["outcome"] == "interrupted"
+    checkpoints = sorted(out.glob("checkpoint_*.h5"))
+    assert len(checkpoints) == 1
+    datasets = ElementTree.parse(out / "particles.pvd").getroot().findall(".//DataSet")
+    assert len(datasets) == len(list(out.glob("particles_*.vtu"))) >= 3
+    resumed = run(str(checkpoints[0]), "--restart", "--output", str(out), "--end-time",
+                  str(info["time"] + 0.02), "--threads", "1")
+    assert resumed.returncode == 0, resumed.stderr
+    assert json.loads((out / "run.json").read_text())["outcome"] == "completed"

@@ -1,1 +1,1 @@
-spsph_add_gtest(test_methods test_density.cpp test_conservation.cpp test_spsph_diffusion.cpp)
+spsph_add_gtest(test_methods test_density.cpp test_conservation.cpp test_spsph_diffusion.cpp test_disph_general_eos.cpp)

@@ -1,0 +1,58 @@
+#!/usr/bin/python3
+"""Times whole runs of the seed's square test (default 128^2 to t = 4, M4 cubic, eta = 1.2348, CFL 0.1,
+2 threads) and prints the median wall time and particle-steps per second over several runs.
+
+    /usr/bin/python3 tests/bench/square_run.py [--n 128] [--end-time 4] [--repeats 3] [--methods ssph,disph,spsph]
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "pipelines"))
+
+from spsph import runfile  # noqa: E402
+from spsph.scene import build_particles, load_scene  # noqa: E402
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--n", type=int, default=128)
+    parser.add_argument("--end-time", type=float, default=4.0)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--methods", default="ssph,disph,spsph")
+    parser.add_argument("--solver", default=os.environ.get("SPSPH_SOLVER", str(REPO / "build" / "spsph-solver")))
+    args = parser.parse_args()
+
+    with tempfile.TemporaryDirectory(prefix="spsph-bench-") as scratch:
+        run_file = Path(scratch) / "square.h5"
+        overrides = {"resolution.particles_per_unit_length": args.n, "scene.end_time": args.end_time,
+                     "scene.output_interval": args.end_time, "method.kernel": "cubic_spline", "method.eta": 1.2348}
+        runfile.write_run_file(run_file, build_particles(load_scene("hydrostatic_square"), overrides=overrides,
+                                                         report=lambda *_: None))
+        print(f"square test {args.n}^2 to t = {args.end_time}, cubic spline, eta 1.2348, CFL 0.1, "
+              f"{args.threads} threads, median of {args.repeats}")
+        print(f"{'method':8} {'wall [s]':>10} {'steps':>7} {'particle-steps/s':>18}  all wall times [s]")
+        for method in args.methods.split(","):
+            walls, rates, steps = [], [], 0
+            for repeat in range(args.repeats):
+                out = Path(scratch) / f"{method}_{repeat}"
+                subprocess.run([args.solver, str(run_file), "--output", str(out), "--method", method, "--cfl", "0.1",
+                                "--threads", str(args.threads), "--quiet"], check=True)
+                info = json.loads((out / "run.json").read_text())
+                walls.append(info["wall_time_s"])
+                rates.append(info["particle_steps_per_second"])
+                steps = info["steps"]
+            print(f"{method:8} {statistics.median(walls):10.1f} {steps:7d} {statistics.median(rates):18.3e}  "
+                  + " ".join(f"{w:.1f}" for w in walls))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
