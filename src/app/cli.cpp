@@ -1,15 +1,15 @@
 #include "app/cli.hpp"
 
+#include <charconv>
+#include <iostream>
+#include <sstream>
+
 #include "app/dispatch.hpp"
 #include "core/errors.hpp"
 #include "core/version.hpp"
 #include "io/run_file.hpp"
 #include "kernels/kernels.hpp"
 #include "methods/registry.hpp"
-
-#include <charconv>
-#include <iostream>
-#include <sstream>
 
 namespace spsph {
 
@@ -114,7 +114,8 @@ std::string help_text() {
   std::ostringstream out;
   out << "usage: spsph-solver [options] RUN_FILE\n\n"
       << "Runs an SPH simulation from an HDF5 run file (SWIFT/Gadget layout, see README) and writes\n"
-      << "particles.pvd, particles_*.vtu, diagnostics.csv, checkpoint_*.h5 and run.json to the output folder.\n\n"
+      << "particles.pvd, particles_*.vtu, diagnostics.csv, checkpoint_*.h5 and run.json to the output "
+         "folder.\n\n"
       << "options:\n"
       << "  --output DIR            output folder (default spsph_output)\n"
       << "  --restart               RUN_FILE is a checkpoint: continue it (appends to DIR)\n"
@@ -131,7 +132,8 @@ std::string help_text() {
     left.resize(26, ' ');
     out << left << help << " [default " << def.str() << "]\n";
   });
-  out << "\nmethods: " << registry_names<AllMethods>() << "\nkernels: " << registry_names<AllKernels>() << "\n"
+  out << "\nmethods: " << registry_names<AllMethods>() << "\nkernels: " << registry_names<AllKernels>()
+      << "\n"
       << "\nexit codes: 0 done; 2 bad input; 3 unstable (last good frame and checkpoint kept);\n"
       << "            4 output could not be written; 5 interrupted by SIGINT/SIGTERM (checkpoint written)\n";
   return out.str();

@@ -1,13 +1,13 @@
 // The solver's command line: parsing, parameter overrides, and the run itself.
 #pragma once
 
-#include "core/config.hpp"
-
 #include <atomic>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "core/config.hpp"
 
 namespace spsph {
 

@@ -1,11 +1,11 @@
 // spsph-solver: the solver's command-line entry.
-#include "app/cli.hpp"
-#include "core/errors.hpp"
-
 #include <atomic>
 #include <csignal>
 #include <exception>
 #include <iostream>
+
+#include "app/cli.hpp"
+#include "core/errors.hpp"
 
 namespace {
 // The one process-wide flag: a signal handler can only reach a static object.

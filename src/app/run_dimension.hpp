@@ -1,16 +1,16 @@
 // run_dimension<Dim>: dispatch on method and kernel names, instantiated once per dimension.
 #pragma once
 
+#include <omp.h>
+#include <unistd.h>
+
+#include <iostream>
+
 #include "app/cli.hpp"
 #include "app/dispatch.hpp"
 #include "app/simulation.hpp"
 #include "kernels/kernels.hpp"
 #include "methods/registry.hpp"
-
-#include <omp.h>
-#include <unistd.h>
-
-#include <iostream>
 
 namespace spsph {
 
@@ -20,7 +20,8 @@ int run_dimension(const CommandLine& command_line, const std::atomic<int>* stop_
   if (command_line.gamma) defaults.materials.front().parameters["gamma"] = *command_line.gamma;
   io::RunData<Dim> data = io::read_run_file<Dim>(command_line.run_file, defaults);
   if (command_line.restart && !data.state.from_checkpoint) {
-    throw InputError(command_line.run_file + ": --restart needs a checkpoint (a file with a /Checkpoint group)");
+    throw InputError(command_line.run_file +
+                     ": --restart needs a checkpoint (a file with a /Checkpoint group)");
   }
   if (!command_line.restart && data.state.from_checkpoint) {
     throw InputError(command_line.run_file + ": this is a checkpoint; pass --restart to continue it");
@@ -44,7 +45,8 @@ int run_dimension(const CommandLine& command_line, const std::atomic<int>* stop_
       const Outcome outcome = simulation.run();
       if (outcome == Outcome::unstable) {
         std::cerr << "spsph-solver: run went unstable: " << simulation.message()
-                  << "\n  the last good frame and checkpoint in " << options.output_directory << " are kept\n";
+                  << "\n  the last good frame and checkpoint in " << options.output_directory
+                  << " are kept\n";
         exit_code = exit_unstable;
       } else if (outcome == Outcome::interrupted) {
         std::cerr << "spsph-solver: " << simulation.message() << "; checkpoint written\n";
@@ -53,12 +55,12 @@ int run_dimension(const CommandLine& command_line, const std::atomic<int>* stop_
     });
   });
   if (!method_found) {
-    throw InputError("parameter method: unknown method '" + data.config.method + "' (valid: " +
-                     registry_names<AllMethods>() + ")");
+    throw InputError("parameter method: unknown method '" + data.config.method +
+                     "' (valid: " + registry_names<AllMethods>() + ")");
   }
   if (!kernel_found) {
-    throw InputError("parameter kernel: unknown kernel '" + data.config.kernel + "' (valid: " +
-                     registry_names<AllKernels>() + ")");
+    throw InputError("parameter kernel: unknown kernel '" + data.config.kernel +
+                     "' (valid: " + registry_names<AllKernels>() + ")");
   }
   return exit_code;
 }

@@ -1,14 +1,6 @@
 // A whole run: initialisation, the time loop, frames, diagnostics, checkpoints, stability checks.
 #pragma once
 
-#include "core/hydro.hpp"
-#include "core/version.hpp"
-#include "integrators/leapfrog.hpp"
-#include "methods/ssph/ssph.hpp"
-#include "io/run_file.hpp"
-#include "io/text_outputs.hpp"
-#include "io/vtu_writer.hpp"
-
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -19,13 +11,21 @@
 #include <string>
 #include <vector>
 
+#include "core/hydro.hpp"
+#include "core/version.hpp"
+#include "integrators/leapfrog.hpp"
+#include "io/run_file.hpp"
+#include "io/text_outputs.hpp"
+#include "io/vtu_writer.hpp"
+#include "methods/ssph/ssph.hpp"
+
 namespace spsph {
 
 /// What the command line adds to the run file.
 struct RunOptions {
   std::string output_directory = "spsph_output";
   std::string run_file;
-  bool progress = false;  // progress line on stderr (when it is a terminal)
+  bool progress = false;                          // progress line on stderr (when it is a terminal)
   const std::atomic<int>* stop_signal = nullptr;  // set by SIGINT/SIGTERM handlers
 };
 
@@ -53,7 +53,8 @@ Totals<Dim> totals(const ParticleSet<Dim>& p) {
   return t;
 }
 
-/// The first particle (in storage order) with a non-finite or out-of-range quantity, as a message; empty if none.
+/// The first particle (in storage order) with a non-finite or out-of-range quantity, as a message; empty if
+/// none.
 template <int Dim>
 std::string find_instability(const ParticleSet<Dim>& p, const Box<Dim>& box, double h_min, double h_max,
                              bool has_pseudo_mass) {
@@ -67,7 +68,8 @@ std::string find_instability(const ParticleSet<Dim>& p, const Box<Dim>& box, dou
     for (int a = 0; a < Dim; ++a) {
       if (!std::isfinite(p.position[k][a])) return describe(k, "position", p.position[k][a], "not finite");
       if (!std::isfinite(p.velocity[k][a])) return describe(k, "velocity", p.velocity[k][a], "not finite");
-      if (!box.periodic[a] && (p.position[k][a] < box.lower[a] || p.position[k][a] > box.lower[a] + box.size[a])) {
+      if (!box.periodic[a] &&
+          (p.position[k][a] < box.lower[a] || p.position[k][a] > box.lower[a] + box.size[a])) {
         return describe(k, "position[" + std::to_string(a) + "]", p.position[k][a], "left the open box");
       }
     }
@@ -99,18 +101,22 @@ template <class Method, int Dim, class Kernel>
 class Simulation {
  public:
   Simulation(io::RunData<Dim> data, RunOptions options)
-      : data_(std::move(data)), options_(std::move(options)), hydro_(data_.particles, data_.box, data_.config),
+      : data_(std::move(data)),
+        options_(std::move(options)),
+        hydro_(data_.particles, data_.box, data_.config),
         integrator_(hydro_) {
     if (data_.config.end_time <= data_.state.time && !data_.state.from_checkpoint) {
       throw InputError("parameter end_time = " + std::to_string(data_.config.end_time) +
                        " is not after the start time " + std::to_string(data_.state.time));
     }
     if (!(data_.config.output_interval > 0.0)) {
-      throw InputError("parameter output_interval must be > 0, got " + std::to_string(data_.config.output_interval));
+      throw InputError("parameter output_interval must be > 0, got " +
+                       std::to_string(data_.config.output_interval));
     }
     if (!(data_.config.cfl > 0.0)) throw InputError("parameter cfl must be > 0");
     if (!(data_.config.eta > 0.0)) throw InputError("parameter eta must be > 0");
-    dt_min_ = data_.config.dt_min > 0.0 ? data_.config.dt_min : 1e-9 * (data_.config.end_time - data_.config.start_time);
+    dt_min_ = data_.config.dt_min > 0.0 ? data_.config.dt_min
+                                        : 1e-9 * (data_.config.end_time - data_.config.start_time);
   }
 
   ParticleSet<Dim>& particles() { return data_.particles; }
@@ -139,8 +145,13 @@ class Simulation {
         for (std::size_t k = 0; k < n; ++k) {
           const double rho = p.density[k];
           const double pressure = hydro_.eos().pressure(p.material_id[k], rho, p.internal_energy[k]);
-          p.pseudo_mass[k] = p.mass[k] * std::max(pressure, 1e-8 * rho * std::pow(hydro_.eos().sound_speed(
-                                                                  p.material_id[k], rho, p.internal_energy[k]), 2)) / rho;
+          p.pseudo_mass[k] =
+              p.mass[k] *
+              std::max(
+                  pressure,
+                  1e-8 * rho *
+                      std::pow(hydro_.eos().sound_speed(p.material_id[k], rho, p.internal_energy[k]), 2)) /
+              rho;
         }
       }
     }
@@ -152,7 +163,8 @@ class Simulation {
     }
     hydro_.compute_density();
     hydro_.compute_forces();
-    data_.state.time = data_.config.start_time > data_.state.time ? data_.config.start_time : data_.state.time;
+    data_.state.time =
+        data_.config.start_time > data_.state.time ? data_.config.start_time : data_.state.time;
     data_.state.next_output_time = data_.state.time;
     data_.state.next_checkpoint_time = data_.state.time + data_.config.checkpoint_interval;
   }
@@ -195,7 +207,8 @@ class Simulation {
         return Outcome::unstable;
       }
     }
-    io::DiagnosticsWriter diagnostics((dir / "diagnostics.csv").string(), diagnostic_columns(), state.step, restarted);
+    io::DiagnosticsWriter diagnostics((dir / "diagnostics.csv").string(), diagnostic_columns(), state.step,
+                                      restarted);
     write_run_json_running();
     if (!restarted) {
       write_diagnostics(diagnostics, 0.0);
@@ -207,8 +220,8 @@ class Simulation {
     while (state.time < end) {
       if (options_.stop_signal != nullptr && options_.stop_signal->load() != 0) {
         outcome = Outcome::interrupted;
-        message_ = "interrupted by signal " + std::to_string(options_.stop_signal->load()) + " at t = " +
-                   std::to_string(state.time);
+        message_ = "interrupted by signal " + std::to_string(options_.stop_signal->load()) +
+                   " at t = " + std::to_string(state.time);
         break;
       }
       double dt = time_step<Kernel>(data_.particles, config);
@@ -225,7 +238,8 @@ class Simulation {
       dt = target - state.time;
       if (!(dt >= dt_min_) && !(lands_on_output && dt > 0.0)) {
         std::ostringstream msg;
-        msg << "time step dt = " << dt << " fell below the floor dt_min = " << dt_min_ << " at t = " << state.time;
+        msg << "time step dt = " << dt << " fell below the floor dt_min = " << dt_min_
+            << " at t = " << state.time;
         message_ = msg.str();
         outcome = Outcome::unstable;
         break;
@@ -243,9 +257,11 @@ class Simulation {
       if (lands_on_output) {
         write_frame();
         diagnostics.flush();
-        if (config.checkpoint_interval > 0.0 && state.time >= state.next_checkpoint_time && state.time < end) {
+        if (config.checkpoint_interval > 0.0 && state.time >= state.next_checkpoint_time &&
+            state.time < end) {
           write_checkpoint();
-          while (state.next_checkpoint_time <= state.time) state.next_checkpoint_time += config.checkpoint_interval;
+          while (state.next_checkpoint_time <= state.time)
+            state.next_checkpoint_time += config.checkpoint_interval;
         }
       }
       if (options_.progress) {
@@ -280,8 +296,9 @@ class Simulation {
   }
 
   std::vector<std::string> diagnostic_columns() const {
-    return {"time", "step", "dt", "kinetic_energy", "internal_energy", "total_energy", "momentum_x", "momentum_y",
-            "momentum_z", "particles", "pseudo_mass_total", "pressure_clamps"};
+    return {
+        "time",       "step",       "dt",         "kinetic_energy", "internal_energy",   "total_energy",
+        "momentum_x", "momentum_y", "momentum_z", "particles",      "pseudo_mass_total", "pressure_clamps"};
   }
 
   void write_diagnostics(io::DiagnosticsWriter& writer, double dt) {
@@ -304,7 +321,8 @@ class Simulation {
     state.frame_times.push_back(state.time);
     ++state.next_frame;
     io::write_pvd(dir.string(), state.frame_times);
-    state.next_output_time = data_.config.start_time + static_cast<double>(state.next_frame) * data_.config.output_interval;
+    state.next_output_time =
+        data_.config.start_time + static_cast<double>(state.next_frame) * data_.config.output_interval;
   }
 
   void write_checkpoint() {
@@ -345,14 +363,15 @@ class Simulation {
   void write_run_json_running() const {
     io::JsonObject json = run_json_common();
     json.add("outcome", std::string("running")).add("time", data_.state.time).add("steps", data_.state.step);
-    io::write_file_atomically((std::filesystem::path(options_.output_directory) / "run.json").string(), json.str(2));
+    io::write_file_atomically((std::filesystem::path(options_.output_directory) / "run.json").string(),
+                              json.str(2));
   }
 
   void write_run_json(Outcome outcome, std::chrono::steady_clock::time_point wall_start) const {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     const std::int64_t steps_this_run = data_.state.step - first_step_;
     io::JsonObject json = run_json_common();
-    const char* name = outcome == Outcome::completed ? "completed"
+    const char* name = outcome == Outcome::completed  ? "completed"
                        : outcome == Outcome::unstable ? "unstable"
                                                       : "interrupted";
     json.add("outcome", std::string(name))
@@ -362,10 +381,12 @@ class Simulation {
         .add("steps_this_run", steps_this_run)
         .add("wall_time_s", wall)
         .add("particle_steps", steps_this_run * static_cast<std::int64_t>(data_.particles.size()))
-        .add("particle_steps_per_second",
-             wall > 0.0 ? static_cast<double>(steps_this_run) * static_cast<double>(data_.particles.size()) / wall : 0.0)
+        .add("particle_steps_per_second", wall > 0.0 ? static_cast<double>(steps_this_run) *
+                                                           static_cast<double>(data_.particles.size()) / wall
+                                                     : 0.0)
         .add("frames", data_.state.next_frame);
-    io::write_file_atomically((std::filesystem::path(options_.output_directory) / "run.json").string(), json.str(2));
+    io::write_file_atomically((std::filesystem::path(options_.output_directory) / "run.json").string(),
+                              json.str(2));
   }
 
   void print_progress(double dt, std::chrono::steady_clock::time_point wall_start) const {

@@ -1,9 +1,9 @@
 // The simulation box: an axis-aligned cell, each axis periodic or open.
 #pragma once
 
-#include "core/particles.hpp"
-
 #include <array>
+
+#include "core/particles.hpp"
 
 namespace spsph {
 

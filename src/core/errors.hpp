@@ -8,10 +8,10 @@ namespace spsph {
 
 enum ExitCode : int {
   exit_ok = 0,
-  exit_bad_input = 2,    // unreadable or invalid run file, bad command line
-  exit_unstable = 3,     // the run went unstable; the last good frame and checkpoint are kept
-  exit_output_error = 4, // an output file could not be written
-  exit_interrupted = 5,  // SIGINT/SIGTERM: a checkpoint and a valid .pvd were written first
+  exit_bad_input = 2,     // unreadable or invalid run file, bad command line
+  exit_unstable = 3,      // the run went unstable; the last good frame and checkpoint are kept
+  exit_output_error = 4,  // an output file could not be written
+  exit_interrupted = 5,   // SIGINT/SIGTERM: a checkpoint and a valid .pvd were written first
 };
 
 /// Bad input: the message names the file, the dataset or key, and what was expected.

@@ -4,6 +4,15 @@
 // race-free and deterministic for any thread count.
 #pragma once
 
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include "core/box.hpp"
 #include "core/config.hpp"
 #include "core/errors.hpp"
@@ -13,15 +22,6 @@
 #include "methods/pair.hpp"
 #include "neighbours/cell_list.hpp"
 #include "physics/viscosity.hpp"
-
-#include <omp.h>
-
-#include <algorithm>
-#include <cmath>
-#include <limits>
-#include <sstream>
-#include <string>
-#include <vector>
 
 namespace spsph {
 
@@ -34,7 +34,8 @@ inline MethodParameters method_parameters(const RunConfig& c) {
   } else if (c.viscosity_switch == "none") {
     m.balsara_switch = false;
   } else {
-    throw InputError("parameter viscosity_switch: expected none or balsara, got '" + c.viscosity_switch + "'");
+    throw InputError("parameter viscosity_switch: expected none or balsara, got '" + c.viscosity_switch +
+                     "'");
   }
   m.diffusion_alpha = c.diffusion_alpha;
   if (c.spsph_variant == "summed") {
@@ -44,8 +45,8 @@ inline MethodParameters method_parameters(const RunConfig& c) {
   } else if (c.spsph_variant == "printed_sign") {
     m.spsph_variant = MethodParameters::SpsphVariant::printed_sign;
   } else {
-    throw InputError("parameter spsph_variant: expected summed, integrated or printed_sign, got '" + c.spsph_variant +
-                     "'");
+    throw InputError("parameter spsph_variant: expected summed, integrated or printed_sign, got '" +
+                     c.spsph_variant + "'");
   }
   m.grad_h = c.grad_h != 0;
   return m;
@@ -69,7 +70,11 @@ template <class Method, int Dim, class Kernel>
 class Hydro {
  public:
   Hydro(ParticleSet<Dim>& particles, const Box<Dim>& box, const RunConfig& config)
-      : p_(particles), box_(box), config_(config), eos_(config.materials), parameters_(method_parameters(config)) {
+      : p_(particles),
+        box_(box),
+        config_(config),
+        eos_(config.materials),
+        parameters_(method_parameters(config)) {
     for (std::size_t i = 0; i < p_.material_id.size(); ++i) {
       if (p_.material_id[i] < 0 || static_cast<std::size_t>(p_.material_id[i]) >= eos_.size()) {
         throw InputError("MaterialIDs: particle " + std::to_string(i) + " has material " +
@@ -110,12 +115,14 @@ class Hydro {
     const Index n = p_.size();
     volume_weight_.resize(static_cast<std::size_t>(n));
 #pragma omp parallel for schedule(static)
-    for (Index i = 0; i < n; ++i) volume_weight_[static_cast<std::size_t>(i)] = Method::volume_weight(p_, i, eos_);
+    for (Index i = 0; i < n; ++i)
+      volume_weight_[static_cast<std::size_t>(i)] = Method::volume_weight(p_, i, eos_);
     for (Index i = 0; i < n; ++i) {
       const double x = volume_weight_[static_cast<std::size_t>(i)];
       if (!(x > 0.0) || !std::isfinite(x)) {
         throw InstabilityError("particle " + std::to_string(p_.particle_id[static_cast<std::size_t>(i)]) +
-                               ": volume weight x = " + std::to_string(x) + " of method " + std::string(Method::name) +
+                               ": volume weight x = " + std::to_string(x) + " of method " +
+                               std::string(Method::name) +
                                " is not positive (pseudo-mass or pressure weight)");
       }
     }
@@ -142,8 +149,8 @@ class Hydro {
       if (failed >= 0) {
         const auto k = static_cast<std::size_t>(failed);
         std::ostringstream msg;
-        msg << "particle " << p_.particle_id[k] << ": smoothing length iteration left [h_min, h_max] = [" << h_min_
-            << ", " << h_max_ << "] (h = " << p_.smoothing_length[k] << ")";
+        msg << "particle " << p_.particle_id[k] << ": smoothing length iteration left [h_min, h_max] = ["
+            << h_min_ << ", " << h_max_ << "] (h = " << p_.smoothing_length[k] << ")";
         throw InstabilityError(msg.str());
       }
       if (needed == 0.0) return;

@@ -3,7 +3,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
 #include <cstdint>
 #include <type_traits>
 #include <vector>
@@ -24,7 +23,7 @@ struct ParticleSet {
   std::vector<Vec<Dim>> position;
   std::vector<Vec<Dim>> velocity;
   std::vector<double> mass;
-  std::vector<double> internal_energy;  // specific, u
+  std::vector<double> internal_energy;   // specific, u
   std::vector<double> smoothing_length;  // h (support radius H = gamma_K h)
   std::vector<double> pseudo_mass;       // Z (SPSPH); Y = m P / rho (DISPH); unused by SSPH
   std::vector<double> pseudo_density;    // y (SPSPH); integrated in the continuity variant
@@ -38,16 +37,16 @@ struct ParticleSet {
   std::vector<double> pseudo_density_rate;   // dy/dt (integrated SPSPH variant only)
 
   // --- derived each step ---------------------------------------------------------------------
-  std::vector<double> density;        // physical density rho
-  std::vector<double> pressure;       // P from the equation of state
-  std::vector<double> sound_speed;    // c
-  std::vector<double> number_density; // n_i = sum_j W(r_ij, h_i)
-  std::vector<double> grad_h_term;    // psi_i of the general grad-h factor f_ij = 1 - psi_i / x_j
+  std::vector<double> density;         // physical density rho
+  std::vector<double> pressure;        // P from the equation of state
+  std::vector<double> sound_speed;     // c
+  std::vector<double> number_density;  // n_i = sum_j W(r_ij, h_i)
+  std::vector<double> grad_h_term;     // psi_i of the general grad-h factor f_ij = 1 - psi_i / x_j
   std::vector<double> velocity_divergence;
-  std::vector<double> velocity_curl;  // magnitude
-  std::vector<double> balsara;        // Balsara (1995) switch in [0, 1]
-  std::vector<double> signal_velocity;      // max_j v_sig,ij from the last force pass
-  std::vector<double> diffusion_coefficient; // max_j D_ij from the last force pass (SPSPH)
+  std::vector<double> velocity_curl;          // magnitude
+  std::vector<double> balsara;                // Balsara (1995) switch in [0, 1]
+  std::vector<double> signal_velocity;        // max_j v_sig,ij from the last force pass
+  std::vector<double> diffusion_coefficient;  // max_j D_ij from the last force pass (SPSPH)
   std::vector<std::int32_t> neighbour_count;
   std::vector<std::int32_t> pressure_clamped;  // 1 where the EoS pressure was clamped this step
 

@@ -1,13 +1,13 @@
 // Leapfrog kick-drift-kick with a global CFL time step.
 #pragma once
 
-#include "core/box.hpp"
-#include "core/hydro.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
+
+#include "core/box.hpp"
+#include "core/hydro.hpp"
 
 namespace spsph {
 
@@ -23,15 +23,19 @@ double time_step(const ParticleSet<Dim>& p, const RunConfig& config) {
     const double h = p.smoothing_length[k];
     const double v_sig = std::max(p.signal_velocity[k], 2.0 * p.sound_speed[k]);
     double dt_i = 2.0 * config.cfl * Kernel::template gamma<Dim>() * h / v_sig;
-    if (p.diffusion_coefficient[k] > 0.0) dt_i = std::min(dt_i, config.diffusion_cfl * h * h / p.diffusion_coefficient[k]);
+    if (p.diffusion_coefficient[k] > 0.0)
+      dt_i = std::min(dt_i, config.diffusion_cfl * h * h / p.diffusion_coefficient[k]);
     dt = std::min(dt, dt_i);
   }
   return dt;
 }
 
-/// One KDK step of length dt (Springel 2005, MNRAS 364, 1105, eqs. 25-27, with predicted v and u for the forces):
-///   v_half = v + a dt/2;  x += v_half dt;  (forces at x with v_pred = v_half + a dt/2)  v = v_half + a_new dt/2,
-/// and likewise u, Z and (integrated variant) y. h is predicted with dh/dt = -(h/D) div v before the density pass.
+/// One KDK step of length dt (Springel 2005, MNRAS 364, 1105, eqs. 25-27, with predicted v and u for the
+/// forces):
+///   v_half = v + a dt/2;  x += v_half dt;  (forces at x with v_pred = v_half + a dt/2)  v = v_half + a_new
+///   dt/2,
+/// and likewise u, Z and (integrated variant) y. h is predicted with dh/dt = -(h/D) div v before the density
+/// pass.
 template <class Method, int Dim, class Kernel>
 class Leapfrog {
  public:
@@ -64,7 +68,8 @@ class Leapfrog {
         p.pseudo_density[k] = pseudo_density_half_[k] + half * p.pseudo_density_rate[k];
       }
       const double growth = std::clamp(-p.velocity_divergence[k] * dt / Dim, -0.2, 0.2);
-      p.smoothing_length[k] = std::clamp(p.smoothing_length[k] * std::exp(growth), hydro_.h_min(), hydro_.h_max());
+      p.smoothing_length[k] =
+          std::clamp(p.smoothing_length[k] * std::exp(growth), hydro_.h_min(), hydro_.h_max());
     }
     hydro_.compute_density();
     hydro_.compute_forces();

@@ -1,8 +1,6 @@
 // HDF5 run files and checkpoints: validated reading, atomic checkpoint writing (see run_file.hpp).
 #include "io/run_file.hpp"
 
-#include "core/errors.hpp"
-
 #include <hdf5.h>
 
 #include <algorithm>
@@ -17,6 +15,8 @@
 #include <string_view>
 #include <type_traits>
 #include <utility>
+
+#include "core/errors.hpp"
 
 namespace spsph::io {
 namespace {
@@ -90,13 +90,17 @@ struct Location {
   std::string path;
 };
 
-std::string attribute_label(const Location& at, const std::string& name) { return at.path + " attribute " + name; }
+std::string attribute_label(const Location& at, const std::string& name) {
+  return at.path + " attribute " + name;
+}
 
 std::string child_path(const Location& at, const std::string& name) {
   return (at.path == "/" ? std::string() : at.path) + "/" + name;
 }
 
-bool has_link(hid_t location, const std::string& name) { return H5Lexists(location, name.c_str(), H5P_DEFAULT) > 0; }
+bool has_link(hid_t location, const std::string& name) {
+  return H5Lexists(location, name.c_str(), H5P_DEFAULT) > 0;
+}
 
 bool has_attribute(hid_t object, const std::string& name) { return H5Aexists(object, name.c_str()) > 0; }
 
@@ -117,7 +121,8 @@ std::vector<std::string> link_names(hid_t group) {
   H5G_info_t info{};
   if (H5Gget_info(group, &info) < 0) return names;
   for (hsize_t k = 0; k < info.nlinks; ++k) {
-    const ssize_t length = H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
+    const ssize_t length =
+        H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
     if (length < 0) continue;
     std::vector<char> name(static_cast<std::size_t>(length) + 1, '\0');
     H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, k, name.data(), name.size(), H5P_DEFAULT);
@@ -203,7 +208,8 @@ Handle open_file(const Source& source) {
   return file;
 }
 
-Handle open_group(const Source& source, const Location& at, const std::string& name, const std::string& expected) {
+Handle open_group(const Source& source, const Location& at, const std::string& name,
+                  const std::string& expected) {
   const std::string path = child_path(at, name);
   if (!has_link(at.id, name)) source.fail(path, "missing group (expected " + expected + ")");
   Handle group(H5Gopen2(at.id, name.c_str(), H5P_DEFAULT), H5Gclose);
@@ -219,8 +225,8 @@ std::vector<T> read_numbers(const Source& source, const Location& at, const std:
   if (!attribute.valid()) source.fail(label, "cannot be opened: " + hdf5_error_text());
   const Handle type(H5Aget_type(attribute.get()), H5Tclose);
   const H5T_class_t type_class = H5Tget_class(type.get());
-  const bool accepted =
-      std::is_floating_point_v<T> ? (type_class == H5T_INTEGER || type_class == H5T_FLOAT) : type_class == H5T_INTEGER;
+  const bool accepted = std::is_floating_point_v<T> ? (type_class == H5T_INTEGER || type_class == H5T_FLOAT)
+                                                    : type_class == H5T_INTEGER;
   if (!accepted) {
     source.fail(label, "is " + type_class_name(type_class) + ", expected " +
                            (std::is_floating_point_v<T> ? "a number" : "an integer"));
@@ -242,7 +248,8 @@ std::vector<T> read_numbers(const Source& source, const Location& at, const std:
 double read_number(const Source& source, const Location& at, const std::string& name) {
   const auto values = read_numbers<double>(source, at, name);
   if (values.size() != 1) {
-    source.fail(attribute_label(at, name), "has " + std::to_string(values.size()) + " values, expected one number");
+    source.fail(attribute_label(at, name),
+                "has " + std::to_string(values.size()) + " values, expected one number");
   }
   return values.front();
 }
@@ -250,14 +257,15 @@ double read_number(const Source& source, const Location& at, const std::string& 
 std::int64_t read_int64(const Source& source, const Location& at, const std::string& name) {
   const auto values = read_numbers<std::int64_t>(source, at, name);
   if (values.size() != 1) {
-    source.fail(attribute_label(at, name), "has " + std::to_string(values.size()) + " values, expected one integer");
+    source.fail(attribute_label(at, name),
+                "has " + std::to_string(values.size()) + " values, expected one integer");
   }
   return values.front();
 }
 
 /// A number that must be a whole number in [low, high] (stored as integer or float).
-std::int64_t read_whole_number(const Source& source, const Location& at, const std::string& name, std::int64_t low,
-                               std::int64_t high) {
+std::int64_t read_whole_number(const Source& source, const Location& at, const std::string& name,
+                               std::int64_t low, std::int64_t high) {
   const double value = read_number(source, at, name);
   if (value != std::floor(value) || value < static_cast<double>(low) || value > static_cast<double>(high)) {
     source.fail(attribute_label(at, name), "is " + number_text(value) + ", expected an integer from " +
@@ -273,7 +281,8 @@ std::string read_string(const Source& source, const Location& at, const std::str
   if (!attribute.valid()) source.fail(label, "cannot be opened: " + hdf5_error_text());
   const Handle type(H5Aget_type(attribute.get()), H5Tclose);
   const H5T_class_t type_class = H5Tget_class(type.get());
-  if (type_class != H5T_STRING) source.fail(label, "is " + type_class_name(type_class) + ", expected a string");
+  if (type_class != H5T_STRING)
+    source.fail(label, "is " + type_class_name(type_class) + ", expected a string");
   const Handle space(H5Aget_space(attribute.get()), H5Sclose);
   if (H5Sget_simple_extent_npoints(space.get()) != 1) source.fail(label, "is an array, expected one string");
   const Handle memory(H5Tcopy(H5T_C_S1), H5Tclose);
@@ -324,8 +333,8 @@ struct Table {
 
 /// Reads dataset `name` as T (HDF5 converts float32/int types). `rows`: the required row count, if known.
 template <class T>
-std::optional<Table<T>> read_table(const Source& source, const Location& at, const std::string& name, FieldShape shape,
-                                   std::optional<std::size_t> rows, bool required) {
+std::optional<Table<T>> read_table(const Source& source, const Location& at, const std::string& name,
+                                   FieldShape shape, std::optional<std::size_t> rows, bool required) {
   const std::string label = child_path(at, name);
   if (!has_link(at.id, name)) {
     if (required) source.fail(label, "missing dataset (required)");
@@ -335,8 +344,8 @@ std::optional<Table<T>> read_table(const Source& source, const Location& at, con
   if (!dataset.valid()) source.fail(label, "is not a readable dataset");
   const Handle type(H5Dget_type(dataset.get()), H5Tclose);
   const H5T_class_t type_class = H5Tget_class(type.get());
-  const bool numeric =
-      std::is_floating_point_v<T> ? (type_class == H5T_INTEGER || type_class == H5T_FLOAT) : type_class == H5T_INTEGER;
+  const bool numeric = std::is_floating_point_v<T> ? (type_class == H5T_INTEGER || type_class == H5T_FLOAT)
+                                                   : type_class == H5T_INTEGER;
   if (!numeric) {
     source.fail(label, "holds " + type_class_name(type_class) + ", expected " +
                            (std::is_floating_point_v<T> ? "numbers" : "integers"));
@@ -350,13 +359,14 @@ std::optional<Table<T>> read_table(const Source& source, const Location& at, con
   H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
   const std::size_t stored_rows = dims[0];
   const std::size_t stored_columns = rank == 2 ? dims[1] : 1;
-  const bool shape_ok = shape.vector ? ((rank == 2 && (stored_columns == 3 || stored_columns == shape.columns)) ||
-                                        (rank == 1 && shape.columns == 1))
-                                     : stored_columns == 1;
+  const bool shape_ok = shape.vector
+                            ? ((rank == 2 && (stored_columns == 3 || stored_columns == shape.columns)) ||
+                               (rank == 1 && shape.columns == 1))
+                            : stored_columns == 1;
   if (!shape_ok) {
-    const std::string stored = rank == 1
-                                   ? "(" + std::to_string(stored_rows) + ")"
-                                   : "(" + std::to_string(stored_rows) + ", " + std::to_string(stored_columns) + ")";
+    const std::string stored =
+        rank == 1 ? "(" + std::to_string(stored_rows) + ")"
+                  : "(" + std::to_string(stored_rows) + ", " + std::to_string(stored_columns) + ")";
     source.fail(label, "has shape " + stored + ", expected " + shape.description());
   }
   if (rows && stored_rows != *rows) {
@@ -364,7 +374,8 @@ std::optional<Table<T>> read_table(const Source& source, const Location& at, con
                            " (one per particle, as in /PartType0/Coordinates)");
   }
   std::vector<T> stored(stored_rows * stored_columns);
-  if (!stored.empty() && H5Dread(dataset.get(), memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, stored.data()) < 0) {
+  if (!stored.empty() &&
+      H5Dread(dataset.get(), memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, stored.data()) < 0) {
     source.fail(label, "cannot be read: " + hdf5_error_text());
   }
   Table<T> table{{}, stored_rows, shape.columns};
@@ -378,7 +389,8 @@ std::optional<Table<T>> read_table(const Source& source, const Location& at, con
     }
   }
   if constexpr (std::is_floating_point_v<T>) {
-    const auto bad = std::find_if(table.values.begin(), table.values.end(), [](double v) { return !std::isfinite(v); });
+    const auto bad =
+        std::find_if(table.values.begin(), table.values.end(), [](double v) { return !std::isfinite(v); });
     if (bad != table.values.end()) {
       const auto flat = static_cast<std::size_t>(bad - table.values.begin());
       source.fail(label, "particle " + std::to_string(flat / shape.columns) + " has a non-finite value (" +
@@ -416,13 +428,14 @@ int read_dimension_of(const Source& source, hid_t file) {
 template <int Dim>
 Box<Dim> read_box(const Source& source, const Location& header) {
   Box<Dim> box;
-  if (!has_attribute(header.id, "BoxSize")) source.fail(attribute_label(header, "BoxSize"), "missing (required)");
+  if (!has_attribute(header.id, "BoxSize"))
+    source.fail(attribute_label(header, "BoxSize"), "missing (required)");
   const auto size = read_axes(source, header, "BoxSize", Dim);
   for (int a = 0; a < Dim; ++a) {
     if (!(size[static_cast<std::size_t>(a)] > 0.0)) {
-      source.fail(attribute_label(header, "BoxSize"), std::string(axis_names[static_cast<std::size_t>(a)]) +
-                                                          " side is " + number_text(size[static_cast<std::size_t>(a)]) +
-                                                          ", expected > 0");
+      source.fail(attribute_label(header, "BoxSize"),
+                  std::string(axis_names[static_cast<std::size_t>(a)]) + " side is " +
+                      number_text(size[static_cast<std::size_t>(a)]) + ", expected > 0");
     }
     box.size[a] = size[static_cast<std::size_t>(a)];
   }
@@ -436,8 +449,9 @@ Box<Dim> read_box(const Source& source, const Location& header) {
     for (int a = 0; a < Dim; ++a) {
       const double flag = periodic[static_cast<std::size_t>(a)];
       if (flag != 0.0 && flag != 1.0) {
-        source.fail(attribute_label(header, "Periodic"), std::string(axis_names[static_cast<std::size_t>(a)]) + " is " +
-                                                             number_text(flag) + ", expected 0 or 1");
+        source.fail(attribute_label(header, "Periodic"),
+                    std::string(axis_names[static_cast<std::size_t>(a)]) + " is " + number_text(flag) +
+                        ", expected 0 or 1");
       }
       box.periodic[static_cast<std::size_t>(a)] = flag == 1.0;
     }
@@ -455,9 +469,9 @@ void check_particle_count(const Source& source, const Location& header, std::siz
     if (!high.empty()) total += high.front() * 4294967296.0;
   }
   if (total != static_cast<double>(n)) {
-    source.fail(attribute_label(header, "NumPart_Total"), "counts " + number_text(total) +
-                                                              " gas particles, but /PartType0/Coordinates has " +
-                                                              std::to_string(n) + " rows");
+    source.fail(attribute_label(header, "NumPart_Total"),
+                "counts " + number_text(total) + " gas particles, but /PartType0/Coordinates has " +
+                    std::to_string(n) + " rows");
   }
 }
 
@@ -477,10 +491,10 @@ void check_inside_box(const Source& source, bool is_checkpoint, RunData<Dim>& da
         x = box.lower[a];
       }
       if (!(x >= box.lower[a] && x <= upper)) {
-        source.fail("/PartType0/Coordinates", "particle " + std::to_string(i) + " has " +
-                                                  axis_names[static_cast<std::size_t>(a)] + " = " + number_text(x) +
-                                                  ", outside the box [" + number_text(box.lower[a]) + ", " +
-                                                  number_text(upper) + "] of /Header BoxOrigin and BoxSize");
+        source.fail("/PartType0/Coordinates",
+                    "particle " + std::to_string(i) + " has " + axis_names[static_cast<std::size_t>(a)] +
+                        " = " + number_text(x) + ", outside the box [" + number_text(box.lower[a]) + ", " +
+                        number_text(upper) + "] of /Header BoxOrigin and BoxSize");
       }
     }
   }
@@ -489,7 +503,8 @@ void check_inside_box(const Source& source, bool is_checkpoint, RunData<Dim>& da
 void check_unique_ids(const Source& source, const std::vector<std::int64_t>& ids) {
   std::vector<std::size_t> order(ids.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&ids](std::size_t i, std::size_t j) { return ids[i] < ids[j]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&ids](std::size_t i, std::size_t j) { return ids[i] < ids[j]; });
   for (std::size_t k = 1; k < order.size(); ++k) {
     if (ids[order[k]] == ids[order[k - 1]]) {
       source.fail("/PartType0/ParticleIDs", "particles " + std::to_string(order[k - 1]) + " and " +
@@ -501,8 +516,8 @@ void check_unique_ids(const Source& source, const std::vector<std::int64_t>& ids
 
 /// Fails at the first value not satisfying `valid`; `expected` says what was expected.
 template <class Valid>
-void check_values(const Source& source, const std::string& label, const std::vector<double>& values, Valid valid,
-                  const std::string& quantity, const std::string& expected) {
+void check_values(const Source& source, const std::string& label, const std::vector<double>& values,
+                  Valid valid, const std::string& quantity, const std::string& expected) {
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (!valid(values[i])) {
       source.fail(label, "particle " + std::to_string(i) + " has " + quantity + " " + number_text(values[i]) +
@@ -525,19 +540,22 @@ void read_particles(const Source& source, hid_t file, const std::optional<Checkp
   const Location at{group.get(), "/PartType0"};
   ParticleSet<Dim>& particles = data.particles;
 
-  const auto coordinates = read_table<double>(source, at, "Coordinates", vector_shape(Dim), std::nullopt, true);
+  const auto coordinates =
+      read_table<double>(source, at, "Coordinates", vector_shape(Dim), std::nullopt, true);
   const std::size_t n = coordinates->rows;
   if (n == 0) source.fail("/PartType0/Coordinates", "has no particles, expected at least one");
   particles.resize(static_cast<Index>(n));
   copy_vectors<Dim>(*coordinates, particles.position);
 
-  if (const auto velocities = read_table<double>(source, at, "Velocities", vector_shape(Dim), n, is_checkpoint)) {
+  if (const auto velocities =
+          read_table<double>(source, at, "Velocities", vector_shape(Dim), n, is_checkpoint)) {
     copy_vectors<Dim>(*velocities, particles.velocity);
   }
   particles.mass = read_table<double>(source, at, "Masses", scalar_shape(), n, true)->values;
   check_values(
       source, "/PartType0/Masses", particles.mass, [](double m) { return m > 0.0; }, "mass", "> 0");
-  particles.internal_energy = read_table<double>(source, at, "InternalEnergy", scalar_shape(), n, true)->values;
+  particles.internal_energy =
+      read_table<double>(source, at, "InternalEnergy", scalar_shape(), n, true)->values;
   check_values(
       source, "/PartType0/InternalEnergy", particles.internal_energy, [](double u) { return u >= 0.0; },
       "internal energy", ">= 0");
@@ -557,7 +575,8 @@ void read_particles(const Source& source, hid_t file, const std::optional<Checkp
     std::iota(particles.particle_id.begin(), particles.particle_id.end(), std::int64_t{0});
   }
   check_unique_ids(source, particles.particle_id);
-  if (auto materials = read_table<std::int32_t>(source, at, "MaterialIDs", scalar_shape(), n, is_checkpoint)) {
+  if (auto materials =
+          read_table<std::int32_t>(source, at, "MaterialIDs", scalar_shape(), n, is_checkpoint)) {
     particles.material_id = std::move(materials->values);
   }
   if (auto z = read_table<double>(source, at, "PseudoMass", scalar_shape(), n, is_checkpoint)) {
@@ -576,8 +595,9 @@ void read_parameters(const Source& source, hid_t file, RunConfig& config) {
   const Handle group = open_group(source, {file, "/"}, "Parameters", "solver parameters as attributes");
   const Location at{group.get(), "/Parameters"};
   std::vector<std::string> valid_names;
-  for_each_parameter(
-      config, [&valid_names](std::string_view name, auto&, std::string_view) { valid_names.emplace_back(name); });
+  for_each_parameter(config, [&valid_names](std::string_view name, auto&, std::string_view) {
+    valid_names.emplace_back(name);
+  });
   for (const auto& name : attribute_names(at.id)) {
     if (std::find(valid_names.begin(), valid_names.end(), name) == valid_names.end()) {
       source.fail(attribute_label(at, name), "unknown parameter; valid names: " + joined(valid_names));
@@ -593,8 +613,8 @@ void read_parameters(const Source& source, hid_t file, RunConfig& config) {
       value = read_number(source, at, name);
     } else {
       static_assert(std::is_same_v<Value, int>);
-      value = static_cast<int>(
-          read_whole_number(source, at, name, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+      value = static_cast<int>(read_whole_number(source, at, name, std::numeric_limits<int>::min(),
+                                                 std::numeric_limits<int>::max()));
     }
   });
 }
@@ -602,14 +622,15 @@ void read_parameters(const Source& source, hid_t file, RunConfig& config) {
 /// /Materials/0, /Materials/1, ...: name and eos strings, every other attribute a numeric EoS parameter.
 void read_materials(const Source& source, hid_t file, RunConfig& config) {
   if (!has_link(file, "Materials")) return;
-  const Handle group = open_group(source, {file, "/"}, "Materials", "groups 0, 1, ... with name, eos, parameters");
+  const Handle group =
+      open_group(source, {file, "/"}, "Materials", "groups 0, 1, ... with name, eos, parameters");
   const Location at{group.get(), "/Materials"};
   const auto names = link_names(at.id);
   if (names.empty()) source.fail(at.path, "has no material groups, expected groups 0, 1, ...");
   for (std::size_t k = 0; k < names.size(); ++k) {
     if (!has_link(at.id, std::to_string(k))) {
-      source.fail(at.path,
-                  "has groups [" + joined(names) + "], expected groups named 0 to " + std::to_string(names.size() - 1));
+      source.fail(at.path, "has groups [" + joined(names) + "], expected groups named 0 to " +
+                               std::to_string(names.size() - 1));
     }
   }
   std::vector<Material> materials;
@@ -628,19 +649,21 @@ void read_materials(const Source& source, hid_t file, RunConfig& config) {
       }
     }
     if (material.eos.empty()) {
-      source.fail(attribute_label(material_at, "eos"), "missing (expected the equation of state, e.g. ideal_gas)");
+      source.fail(attribute_label(material_at, "eos"),
+                  "missing (expected the equation of state, e.g. ideal_gas)");
     }
     materials.push_back(std::move(material));
   }
   config.materials = std::move(materials);
 }
 
-void check_material_ids(const Source& source, const std::vector<std::int32_t>& material_ids, std::size_t materials) {
+void check_material_ids(const Source& source, const std::vector<std::int32_t>& material_ids,
+                        std::size_t materials) {
   for (std::size_t i = 0; i < material_ids.size(); ++i) {
     if (material_ids[i] < 0 || static_cast<std::size_t>(material_ids[i]) >= materials) {
-      source.fail("/PartType0/MaterialIDs", "particle " + std::to_string(i) + " has material " +
-                                                std::to_string(material_ids[i]) + ", expected 0 to " +
-                                                std::to_string(materials - 1) + " (the materials of /Materials)");
+      source.fail("/PartType0/MaterialIDs",
+                  "particle " + std::to_string(i) + " has material " + std::to_string(material_ids[i]) +
+                      ", expected 0 to " + std::to_string(materials - 1) + " (the materials of /Materials)");
     }
   }
 }
@@ -663,7 +686,8 @@ void read_checkpoint(const Source& source, const Location& at, RunData<Dim>& dat
   const auto integers = [&](const char* name, std::vector<std::int32_t>& field) {
     field = read_table<std::int32_t>(source, at, name, scalar_shape(), n, true)->values;
   };
-  copy_vectors<Dim>(*read_table<double>(source, at, "acceleration", vector_shape(Dim), n, true), p.acceleration);
+  copy_vectors<Dim>(*read_table<double>(source, at, "acceleration", vector_shape(Dim), n, true),
+                    p.acceleration);
   scalars("internal_energy_rate", p.internal_energy_rate);
   scalars("pseudo_mass_rate", p.pseudo_mass_rate);
   scalars("pseudo_density_rate", p.pseudo_density_rate);
@@ -687,7 +711,8 @@ void read_checkpoint(const Source& source, const Location& at, RunData<Dim>& dat
   state.next_frame = read_int64(source, at, "next_frame");
   state.next_output_time = read_number(source, at, "next_output_time");
   state.next_checkpoint_time = read_number(source, at, "next_checkpoint_time");
-  state.frame_times = read_table<double>(source, at, "frame_times", scalar_shape(), std::nullopt, true)->values;
+  state.frame_times =
+      read_table<double>(source, at, "frame_times", scalar_shape(), std::nullopt, true)->values;
   state.from_checkpoint = true;
 }
 
@@ -707,29 +732,32 @@ struct Target {
 
 Handle create_group(const Target& target, const Location& at, const std::string& name) {
   const std::string path = child_path(at, name);
-  return {target.check(H5Gcreate2(at.id, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), path), H5Gclose};
+  return {target.check(H5Gcreate2(at.id, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), path),
+          H5Gclose};
 }
 
 /// A rank-1 dataset (columns == 0) or a (rows, columns) dataset of T.
 template <class T>
-void write_dataset(const Target& target, const Location& at, const std::string& name, const std::vector<T>& values,
-                   std::size_t columns) {
+void write_dataset(const Target& target, const Location& at, const std::string& name,
+                   const std::vector<T>& values, std::size_t columns) {
   const std::string label = child_path(at, name);
   const std::array<hsize_t, 2> dims{columns == 0 ? values.size() : values.size() / columns, columns};
-  const Handle space(target.check(H5Screate_simple(columns == 0 ? 1 : 2, dims.data(), nullptr), label), H5Sclose);
-  const Handle dataset(
-      target.check(H5Dcreate2(at.id, name.c_str(), file_type<T>(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                   label),
-      H5Dclose);
+  const Handle space(target.check(H5Screate_simple(columns == 0 ? 1 : 2, dims.data(), nullptr), label),
+                     H5Sclose);
+  const Handle dataset(target.check(H5Dcreate2(at.id, name.c_str(), file_type<T>(), space.get(), H5P_DEFAULT,
+                                               H5P_DEFAULT, H5P_DEFAULT),
+                                    label),
+                       H5Dclose);
   if (!values.empty()) {
-    target.check(H5Dwrite(dataset.get(), memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), label);
+    target.check(H5Dwrite(dataset.get(), memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+                 label);
   }
 }
 
 /// A per-particle field, checked against the particle count first.
 template <class T>
-void write_field(const Target& target, const Location& at, const std::string& name, const std::vector<T>& values,
-                 std::size_t n) {
+void write_field(const Target& target, const Location& at, const std::string& name,
+                 const std::vector<T>& values, std::size_t n) {
   if (values.size() != n) {
     throw OutputError(target.path + ": cannot write " + child_path(at, name) + ": the field has " +
                       std::to_string(values.size()) + " entries for " + std::to_string(n) + " particles");
@@ -753,14 +781,15 @@ void write_vectors(const Target& target, const Location& at, const std::string& 
 
 /// A numeric attribute: scalar when `scalar`, else a 1-D array.
 template <class T>
-void write_attribute(const Target& target, const Location& at, const std::string& name, const std::vector<T>& values,
-                     bool scalar) {
+void write_attribute(const Target& target, const Location& at, const std::string& name,
+                     const std::vector<T>& values, bool scalar) {
   const std::string label = attribute_label(at, name);
   const hsize_t count = values.size();
-  const Handle space(target.check(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, nullptr), label),
-                     H5Sclose);
+  const Handle space(
+      target.check(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, nullptr), label), H5Sclose);
   const Handle attribute(
-      target.check(H5Acreate2(at.id, name.c_str(), file_type<T>(), space.get(), H5P_DEFAULT, H5P_DEFAULT), label),
+      target.check(H5Acreate2(at.id, name.c_str(), file_type<T>(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                   label),
       H5Aclose);
   target.check(H5Awrite(attribute.get(), memory_type<T>(), values.data()), label);
 }
@@ -771,7 +800,8 @@ void write_scalar(const Target& target, const Location& at, const std::string& n
 }
 
 /// A variable-length UTF-8 string attribute, as h5py writes a Python str.
-void write_string(const Target& target, const Location& at, const std::string& name, const std::string& value) {
+void write_string(const Target& target, const Location& at, const std::string& name,
+                  const std::string& value) {
   const std::string label = attribute_label(at, name);
   const Handle type(target.check(H5Tcopy(H5T_C_S1), label), H5Tclose);
   target.check(H5Tset_size(type.get(), H5T_VARIABLE), label);
@@ -803,8 +833,8 @@ void write_header(const Target& target, const Location& file, const RunData<Dim>
   write_attribute(target, at, "Periodic", periodic, false);
   write_scalar<std::int32_t>(target, at, "Dimension", Dim);
   write_scalar(target, at, "Time", data.state.time);
-  write_attribute(target, at, "NumPart_Total", std::vector<std::int64_t>{static_cast<std::int64_t>(n), 0, 0, 0, 0, 0},
-                  false);
+  write_attribute(target, at, "NumPart_Total",
+                  std::vector<std::int64_t>{static_cast<std::int64_t>(n), 0, 0, 0, 0, 0}, false);
 }
 
 template <int Dim>
@@ -852,7 +882,8 @@ void write_parameters(const Target& target, const Location& file, const RunConfi
 }
 
 template <int Dim>
-void write_checkpoint_group(const Target& target, const Location& file, const RunData<Dim>& data, std::size_t n) {
+void write_checkpoint_group(const Target& target, const Location& file, const RunData<Dim>& data,
+                            std::size_t n) {
   const Handle group = create_group(target, file, "Checkpoint");
   const Location at{group.get(), "/Checkpoint"};
   const ParticleSet<Dim>& p = data.particles;
@@ -889,7 +920,8 @@ template <int Dim>
 void write_checkpoint_file(const Target& target, const std::string& file_path, const RunData<Dim>& data,
                            const std::string& code_version) {
   const auto n = static_cast<std::size_t>(data.particles.size());
-  Handle file(target.check(H5Fcreate(file_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), file_path), H5Fclose);
+  Handle file(target.check(H5Fcreate(file_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), file_path),
+              H5Fclose);
   const Location root{file.get(), "/"};
   write_header(target, root, data, n);
   write_particles(target, root, data.particles, n);
@@ -902,7 +934,8 @@ void write_checkpoint_file(const Target& target, const std::string& file_path, c
     write_string(target, at, "code_version", code_version);
   }
   write_checkpoint_group(target, root, data, n);
-  if (!file.close()) throw OutputError(target.path + ": cannot finish " + file_path + ": " + hdf5_error_text());
+  if (!file.close())
+    throw OutputError(target.path + ": cannot finish " + file_path + ": " + hdf5_error_text());
 }
 
 }  // namespace
@@ -922,8 +955,9 @@ RunData<Dim> read_run_file(const std::string& path, const RunConfig& defaults) {
   const Location root{file.get(), "/"};
   const int dimension = read_dimension_of(source, file.get());
   if (dimension != Dim) {
-    source.fail("/Header attribute Dimension",
-                "is " + std::to_string(dimension) + ", but the file was read as a " + std::to_string(Dim) + "-D run");
+    source.fail(
+        "/Header attribute Dimension",
+        "is " + std::to_string(dimension) + ", but the file was read as a " + std::to_string(Dim) + "-D run");
   }
   RunData<Dim> data;
   data.config = defaults;

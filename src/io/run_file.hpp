@@ -1,13 +1,13 @@
 // HDF5 run files and checkpoints (SWIFT/Gadget layout plus our additions; README "Run file").
 #pragma once
 
-#include "core/box.hpp"
-#include "core/config.hpp"
-#include "core/particles.hpp"
-
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "core/box.hpp"
+#include "core/config.hpp"
+#include "core/particles.hpp"
 
 namespace spsph::io {
 
@@ -15,11 +15,11 @@ namespace spsph::io {
 struct RunState {
   double time = 0.0;
   std::int64_t step = 0;
-  std::int64_t next_frame = 0;          // index of the next VTU frame to write
+  std::int64_t next_frame = 0;  // index of the next VTU frame to write
   double next_output_time = 0.0;
   double next_checkpoint_time = 0.0;
-  std::vector<double> frame_times;      // physical time of every frame written so far
-  bool from_checkpoint = false;         // true when read from a checkpoint (/Checkpoint present)
+  std::vector<double> frame_times;  // physical time of every frame written so far
+  bool from_checkpoint = false;     // true when read from a checkpoint (/Checkpoint present)
 };
 
 template <int Dim>
@@ -30,7 +30,7 @@ struct RunData {
   RunState state;
   bool has_pseudo_mass = false;  // /PartType0/PseudoMass present
   bool has_smoothing_length = false;
-  std::string scene_text;        // /Provenance scene, empty when absent
+  std::string scene_text;  // /Provenance scene, empty when absent
 };
 
 /// /Header attribute Dimension (1, 2 or 3; 3 when absent, as in SWIFT). Throws InputError.

@@ -1,8 +1,6 @@
 // diagnostics.csv, run.json and atomic text files (see text_outputs.hpp).
 #include "io/text_outputs.hpp"
 
-#include "core/errors.hpp"
-
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -16,6 +14,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
+
+#include "core/errors.hpp"
 
 namespace spsph::io {
 namespace {
@@ -61,8 +61,8 @@ std::optional<std::int64_t> row_step(const std::string& row, std::size_t columns
 
 /// The file's header and its leading complete rows with step <= keep_until_step (the rest was written
 /// after the checkpoint being restarted from, or cut short by the interruption).
-std::string kept_text(const std::string& path, const std::string& header, std::size_t columns, std::size_t step_column,
-                      std::int64_t keep_until_step) {
+std::string kept_text(const std::string& path, const std::string& header, std::size_t columns,
+                      std::size_t step_column, std::int64_t keep_until_step) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream buffer;
   buffer << in.rdbuf();
@@ -114,7 +114,8 @@ std::string json_string(const std::string& text) {
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           std::array<char, 8> escape{};
-          std::snprintf(escape.data(), escape.size(), "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+          std::snprintf(escape.data(), escape.size(), "\\u%04x",
+                        static_cast<unsigned>(static_cast<unsigned char>(c)));
           out += escape.data();
         } else {
           out += c;
@@ -187,7 +188,8 @@ DiagnosticsWriter::DiagnosticsWriter(const std::string& path, std::vector<std::s
   std::error_code error;
   if (restart && std::filesystem::exists(path_, error)) {
     const auto step = std::find(columns_.begin(), columns_.end(), "step");
-    if (step == columns_.end()) throw std::invalid_argument("DiagnosticsWriter: a restart needs a 'step' column");
+    if (step == columns_.end())
+      throw std::invalid_argument("DiagnosticsWriter: a restart needs a 'step' column");
     const auto step_column = static_cast<std::size_t>(step - columns_.begin());
     write_file_atomically(path_, kept_text(path_, header, columns_.size(), step_column, keep_until_step));
     out_.open(path_, std::ios::binary | std::ios::app);

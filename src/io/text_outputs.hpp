@@ -15,7 +15,8 @@ class DiagnosticsWriter {
  public:
   DiagnosticsWriter(const std::string& path, std::vector<std::string> columns, std::int64_t keep_until_step,
                     bool restart);
-  void write_row(const std::vector<double>& values);  // values in column order; step column written as integer
+  void write_row(
+      const std::vector<double>& values);  // values in column order; step column written as integer
   void flush();
 
  private:

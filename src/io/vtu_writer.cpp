@@ -1,15 +1,12 @@
 // VTU particle frames and the .pvd index (see vtu_writer.hpp).
 #include "io/vtu_writer.hpp"
 
-#include "core/errors.hpp"
-#include "io/text_outputs.hpp"
-
 #include <vtkCallbackCommand.h>
 #include <vtkCellArray.h>
 #include <vtkCellType.h>
 #include <vtkDoubleArray.h>
-#include <vtkExecutive.h>
 #include <vtkErrorCode.h>
+#include <vtkExecutive.h>
 #include <vtkFieldData.h>
 #include <vtkIdTypeArray.h>
 #include <vtkIntArray.h>
@@ -28,6 +25,9 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "core/errors.hpp"
+#include "io/text_outputs.hpp"
+
 namespace spsph::io {
 namespace {
 
@@ -40,14 +40,15 @@ constexpr int compression_level = 1;
 
 void check_size(std::string_view name, std::size_t size, std::size_t n) {
   if (size != n) {
-    throw std::invalid_argument("write_vtu_frame: field " + std::string(name) + " has " + std::to_string(size) +
-                                " entries for " + std::to_string(n) + " particles");
+    throw std::invalid_argument("write_vtu_frame: field " + std::string(name) + " has " +
+                                std::to_string(size) + " entries for " + std::to_string(n) + " particles");
   }
 }
 
 /// A one-component VTK array holding a copy of `values`.
 template <class Array, class T>
-vtkSmartPointer<vtkAbstractArray> scalar_array(std::string_view name, const std::vector<T>& values, std::size_t n) {
+vtkSmartPointer<vtkAbstractArray> scalar_array(std::string_view name, const std::vector<T>& values,
+                                               std::size_t n) {
   check_size(name, values.size(), n);
   auto array = vtkSmartPointer<Array>::New();
   array->SetName(std::string(name).c_str());
@@ -75,7 +76,8 @@ vtkSmartPointer<vtkDoubleArray> vector_array(std::string_view name, const std::v
 }
 
 template <int Dim>
-vtkSmartPointer<vtkAbstractArray> point_data_array(std::string_view name, const ParticleSet<Dim>& p, std::size_t n) {
+vtkSmartPointer<vtkAbstractArray> point_data_array(std::string_view name, const ParticleSet<Dim>& p,
+                                                   std::size_t n) {
   if (name == "density") return scalar_array<vtkDoubleArray>(name, p.density, n);
   if (name == "pressure") return scalar_array<vtkDoubleArray>(name, p.pressure, n);
   if (name == "internal_energy") return scalar_array<vtkDoubleArray>(name, p.internal_energy, n);
@@ -90,7 +92,8 @@ vtkSmartPointer<vtkAbstractArray> point_data_array(std::string_view name, const 
   if (name == "neighbour_count") return scalar_array<vtkIntArray>(name, p.neighbour_count, n);
   std::string valid;
   for (const auto known : point_data_names) valid += (valid.empty() ? "" : ", ") + std::string(known);
-  throw std::invalid_argument("write_vtu_frame: unknown field '" + std::string(name) + "'; valid fields: " + valid);
+  throw std::invalid_argument("write_vtu_frame: unknown field '" + std::string(name) +
+                              "'; valid fields: " + valid);
 }
 
 template <int Dim>
@@ -122,15 +125,16 @@ vtkSmartPointer<vtkUnstructuredGrid> particle_grid(const ParticleSet<Dim>& parti
   return grid;
 }
 
-/// Takes the error messages VTK would print ("ERROR: In file, line n\nClass (0x..): text\n"), keeping the text
-/// for the OutputError; with no client data the message is dropped (the executive's follow-up report).
+/// Takes the error messages VTK would print ("ERROR: In file, line n\nClass (0x..): text\n"), keeping the
+/// text for the OutputError; with no client data the message is dropped (the executive's follow-up report).
 void collect_vtk_error(vtkObject*, unsigned long, void* client_data, void* call_data) {
   if (client_data == nullptr || call_data == nullptr) return;
   const std::string message(static_cast<const char*>(call_data));
   const auto text_begin = message.find("): ");
-  const std::string text = text_begin == std::string::npos
-                               ? message
-                               : message.substr(text_begin + 3, message.find('\n', text_begin) - text_begin - 3);
+  const std::string text =
+      text_begin == std::string::npos
+          ? message
+          : message.substr(text_begin + 3, message.find('\n', text_begin) - text_begin - 3);
   auto& messages = *static_cast<std::string*>(client_data);
   messages += (messages.empty() ? "" : "; ") + text;
 }

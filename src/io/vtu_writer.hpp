@@ -1,11 +1,11 @@
 // VTU particle frames (VTK XML UnstructuredGrid, one VTK_VERTEX per particle) and the .pvd index.
 #pragma once
 
-#include "core/particles.hpp"
-
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "core/particles.hpp"
 
 namespace spsph::io {
 

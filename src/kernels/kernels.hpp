@@ -91,7 +91,8 @@ struct CubicSpline : KernelBase<CubicSpline> {
   }
 };
 
-/// Wendland C2: f = (1-q)^4 (1+4q) in 2D/3D, (1-q)^3 (1+3q) in 1D  (Wendland 1995; Dehnen & Aly 2012, table 1)
+/// Wendland C2: f = (1-q)^4 (1+4q) in 2D/3D, (1-q)^3 (1+3q) in 1D  (Wendland 1995; Dehnen & Aly 2012, table
+/// 1)
 struct WendlandC2 : KernelBase<WendlandC2> {
   static constexpr std::string_view name = "wendland_c2";
   template <int Dim>

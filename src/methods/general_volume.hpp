@@ -51,7 +51,8 @@ inline void pressure_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, Fo
 }
 
 /// Continuity equation in the general volume element, for the integrated pseudo-density:
-///   dy_i/dt = sum_j x_j v_ij . grad_i W(h_i)  (= -y_i (div v)_i)   (Yamamoto, Saitoh & Makino 2015, PASJ 67, 37)
+///   dy_i/dt = sum_j x_j v_ij . grad_i W(h_i)  (= -y_i (div v)_i)   (Yamamoto, Saitoh & Makino 2015, PASJ 67,
+///   37)
 template <int Dim>
 inline double continuity_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g) {
   const auto& p = view.particles;

@@ -8,8 +8,8 @@ namespace spsph {
 
 /// Fields every method has.
 inline std::vector<std::string_view> common_output_fields() {
-  return {"density", "pressure",    "internal_energy", "velocity",    "mass",
-          "smoothing_length", "material_id", "particle_id", "sound_speed", "neighbour_count"};
+  return {"density",          "pressure",    "internal_energy", "velocity",    "mass",
+          "smoothing_length", "material_id", "particle_id",     "sound_speed", "neighbour_count"};
 }
 
 }  // namespace spsph

@@ -1,11 +1,11 @@
 // What the generic driver hands to a method's per-pair and per-particle functions.
 #pragma once
 
+#include <vector>
+
 #include "core/config.hpp"
 #include "core/particles.hpp"
 #include "eos/eos.hpp"
-
-#include <vector>
 
 namespace spsph {
 
@@ -14,7 +14,7 @@ template <int Dim>
 struct PairGeom {
   Index i = 0;
   Index j = 0;
-  Vec<Dim> r_ij = Vec<Dim>::Zero();     // r_i - r_j (minimum image)
+  Vec<Dim> r_ij = Vec<Dim>::Zero();      // r_i - r_j (minimum image)
   double r = 0.0;                        // |r_ij|
   Vec<Dim> grad_w_i = Vec<Dim>::Zero();  // grad_i W(r_ij, h_i)
   Vec<Dim> grad_w_j = Vec<Dim>::Zero();  // grad_i W(r_ij, h_j)
@@ -46,7 +46,8 @@ struct DensityAcc {
   double weighted_density = 0.0;  // y_i = sum_j x_j W(r_ij, h_i)
   double dy_dh = 0.0;
   double divergence_sum = 0.0;  // sum_j x_j v_ij . grad_i W_ij
-  Eigen::Matrix<double, (Dim == 3 ? 3 : 1), 1> curl_sum = Eigen::Matrix<double, (Dim == 3 ? 3 : 1), 1>::Zero();
+  Eigen::Matrix<double, (Dim == 3 ? 3 : 1), 1> curl_sum =
+      Eigen::Matrix<double, (Dim == 3 ? 3 : 1), 1>::Zero();
   int neighbours = 0;
 };
 
@@ -55,9 +56,9 @@ template <int Dim>
 struct ForceAcc {
   Vec<Dim> acceleration = Vec<Dim>::Zero();
   double du_dt = 0.0;
-  double pseudo_mass_rate = 0.0;     // dZ/dt
-  double pseudo_density_rate = 0.0;  // dy/dt (integrated variant)
-  double signal_velocity = 0.0;      // max_j v_sig,ij
+  double pseudo_mass_rate = 0.0;       // dZ/dt
+  double pseudo_density_rate = 0.0;    // dy/dt (integrated variant)
+  double signal_velocity = 0.0;        // max_j v_sig,ij
   double diffusion_coefficient = 0.0;  // max_j D_ij
 };
 

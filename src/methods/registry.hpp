@@ -2,11 +2,11 @@
 // pipeline reads), the output fields and the typed tests all derive from this list.
 #pragma once
 
+#include <tuple>
+
 #include "methods/disph/disph.hpp"
 #include "methods/spsph/spsph.hpp"
 #include "methods/ssph/ssph.hpp"
-
-#include <tuple>
 
 namespace spsph {
 

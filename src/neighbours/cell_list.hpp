@@ -1,14 +1,14 @@
 // Cell-linked list over the box, periodic or open per axis, with particles bucketed by cell.
 #pragma once
 
-#include "core/box.hpp"
-#include "core/errors.hpp"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
 #include <vector>
+
+#include "core/box.hpp"
+#include "core/errors.hpp"
 
 namespace spsph {
 
@@ -40,7 +40,8 @@ class CellList {
     particle_index_.resize(n);
     std::vector<Index> fill(cell_start_.begin(), cell_start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) {
-      particle_index_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[i])]++)] = static_cast<Index>(i);
+      particle_index_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[i])]++)] =
+          static_cast<Index>(i);
     }
   }
 
@@ -79,7 +80,8 @@ class CellList {
         visit_axis<Axis + 1>(home, c, f);
       } else {
         const auto cell = static_cast<std::size_t>(linear_cell(c));
-        for (Index k2 = cell_start_[cell]; k2 < cell_start_[cell + 1]; ++k2) f(particle_index_[static_cast<std::size_t>(k2)]);
+        for (Index k2 = cell_start_[cell]; k2 < cell_start_[cell + 1]; ++k2)
+          f(particle_index_[static_cast<std::size_t>(k2)]);
       }
     }
   }
@@ -124,8 +126,8 @@ class CellList {
 
 /// Reference for tests: every j with |r_ij| < radius (minimum image), by brute force.
 template <int Dim>
-std::vector<Index> brute_force_neighbours(const Box<Dim>& box, const std::vector<Vec<Dim>>& positions, Index i,
-                                          double radius) {
+std::vector<Index> brute_force_neighbours(const Box<Dim>& box, const std::vector<Vec<Dim>>& positions,
+                                          Index i, double radius) {
   std::vector<Index> result;
   for (std::size_t j = 0; j < positions.size(); ++j) {
     if (box.separation(positions[static_cast<std::size_t>(i)], positions[j]).norm() < radius) {

@@ -12,8 +12,10 @@ inline double coefficient(double alpha, double h_i, double h_j, double c_i, doub
 }
 
 /// One pair's term of D (lap y)_i with Brookshaw's Laplacian over V_j = Z_j / y_j:
-///   (lap y)_i = 2 sum_j V_j (y_i - y_j) (r_ij . gradW_ij) / (r_ij^2 + 0.01 h_ij^2)   (Brookshaw 1985, PASA 6, 207; REFERENCES.md "Dissipation")
-/// with the mean gradient and D_ij, so that the matching Z_i-rate (Z_i/y_i) D (lap y)_i is antisymmetric in i, j.
+///   (lap y)_i = 2 sum_j V_j (y_i - y_j) (r_ij . gradW_ij) / (r_ij^2 + 0.01 h_ij^2)   (Brookshaw 1985, PASA
+///   6, 207; REFERENCES.md "Dissipation")
+/// with the mean gradient and D_ij, so that the matching Z_i-rate (Z_i/y_i) D (lap y)_i is antisymmetric in
+/// i, j.
 template <int Dim>
 inline double laplacian_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, double d_ij) {
   const auto& p = view.particles;

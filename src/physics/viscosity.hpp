@@ -1,22 +1,23 @@
 // Artificial viscosity: Monaghan (1997) signal-velocity form with the Balsara (1995) switch.
 #pragma once
 
-#include "methods/pair.hpp"
-
 #include <algorithm>
 #include <cmath>
 
+#include "methods/pair.hpp"
+
 namespace spsph::viscosity {
 
-/// B_i = |div v| / (|div v| + |curl v| + 1e-4 c_i / h_i)   (Balsara 1995, J. Comput. Phys. 121, 357; REFERENCES.md "Dissipation")
+/// B_i = |div v| / (|div v| + |curl v| + 1e-4 c_i / h_i)   (Balsara 1995, J. Comput. Phys. 121, 357;
+/// REFERENCES.md "Dissipation")
 inline double balsara(double divergence, double curl, double sound_speed, double smoothing_length) {
   const double abs_div = std::abs(divergence);
   return abs_div / (abs_div + curl + 1e-4 * sound_speed / smoothing_length);
 }
 
-/// Pi_ij = -1/2 alpha B_ij v_sig mu_ij / rho_ij, mu_ij = min(v_ij . r^_ij, 0), v_sig = c_i + c_j - beta mu_ij;
-/// dv_i/dt -= sum_j m_j Pi_ij gradW_ij, du_i/dt += 1/2 sum_j m_j Pi_ij v_ij . gradW_ij, with the mean gradient
-/// (Monaghan 1997, J. Comput. Phys. 136, 298, in the SWIFT form of REFERENCES.md "Dissipation")
+/// Pi_ij = -1/2 alpha B_ij v_sig mu_ij / rho_ij, mu_ij = min(v_ij . r^_ij, 0), v_sig = c_i + c_j - beta
+/// mu_ij; dv_i/dt -= sum_j m_j Pi_ij gradW_ij, du_i/dt += 1/2 sum_j m_j Pi_ij v_ij . gradW_ij, with the mean
+/// gradient (Monaghan 1997, J. Comput. Phys. 136, 298, in the SWIFT form of REFERENCES.md "Dissipation")
 template <int Dim>
 inline void viscosity_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
   const auto& p = view.particles;

@@ -1,10 +1,10 @@
 // Density and force loop rates, reported as pair interactions per second (counter "pairs/s").
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
 #include "core/hydro.hpp"
 #include "methods/registry.hpp"
 #include "support/lattice.hpp"
-
-#include <benchmark/benchmark.h>
-#include <omp.h>
 
 namespace spsph {
 namespace {

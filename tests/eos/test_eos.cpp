@@ -1,7 +1,7 @@
 // Equations of state against hand-computed values, and their errors.
-#include "eos/eos.hpp"
-
 #include <gtest/gtest.h>
+
+#include "eos/eos.hpp"
 
 namespace spsph {
 namespace {

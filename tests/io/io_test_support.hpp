@@ -1,9 +1,6 @@
 // Helpers shared by the io tests: a scratch directory per test and fully populated particle sets.
 #pragma once
 
-#include "core/box.hpp"
-#include "core/particles.hpp"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -16,15 +13,19 @@
 #include <string>
 #include <type_traits>
 
+#include "core/box.hpp"
+#include "core/particles.hpp"
+
 namespace spsph::io::test {
 
-/// A fresh directory under the system temporary folder, named after the running test and removed at scope exit.
+/// A fresh directory under the system temporary folder, named after the running test and removed at scope
+/// exit.
 class ScratchDirectory {
  public:
   ScratchDirectory() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name =
-        std::string("spsph_io_") + info->test_suite_name() + "_" + info->name() + "_" + std::to_string(::getpid());
+    std::string name = std::string("spsph_io_") + info->test_suite_name() + "_" + info->name() + "_" +
+                       std::to_string(::getpid());
     std::replace(name.begin(), name.end(), '/', '_');
     path_ = std::filesystem::temp_directory_path() / name;
     std::filesystem::remove_all(path_);
@@ -52,7 +53,8 @@ inline std::string read_text(const std::string& path) {
 }
 
 /// n particles with every field drawn from a fixed-seed generator. Doubles use the full mantissa, so that any
-/// float32 or text conversion on the way shows; every value also passes the run-file checks (> 0, inside box).
+/// float32 or text conversion on the way shows; every value also passes the run-file checks (> 0, inside
+/// box).
 template <int Dim>
 ParticleSet<Dim> random_particles(std::size_t n, const Box<Dim>& box, std::uint32_t seed) {
   std::mt19937_64 random(seed);

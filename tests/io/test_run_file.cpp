@@ -1,9 +1,4 @@
 // Run files and checkpoints: SWIFT layout, our additions, validation messages, bit-identical restarts.
-#include "io/run_file.hpp"
-
-#include "core/errors.hpp"
-#include "io/io_test_support.hpp"
-
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -15,6 +10,10 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "core/errors.hpp"
+#include "io/io_test_support.hpp"
+#include "io/run_file.hpp"
 
 namespace spsph::io {
 namespace {
@@ -57,9 +56,11 @@ Id create_group(hid_t parent, const char* name) {
 
 /// A dataset of T's own type with the given shape.
 template <class T>
-void write_dataset(hid_t group, const char* name, const std::vector<T>& values, const std::vector<hsize_t>& dims) {
+void write_dataset(hid_t group, const char* name, const std::vector<T>& values,
+                   const std::vector<hsize_t>& dims) {
   const Id space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  const Id dataset(H5Dcreate2(group, name, native_type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  const Id dataset(H5Dcreate2(group, name, native_type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Dclose);
   if (!values.empty()) H5Dwrite(dataset, native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
 }
 
@@ -84,10 +85,12 @@ void write_string_attribute(hid_t object, const char* name, const std::string& v
   const Id space(H5Screate(H5S_SCALAR), H5Sclose);
   const Id attribute(H5Acreate2(object, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
   const char* text = value.c_str();
-  H5Awrite(attribute, type, variable_length ? static_cast<const void*>(&text) : static_cast<const void*>(text));
+  H5Awrite(attribute, type,
+           variable_length ? static_cast<const void*>(&text) : static_cast<const void*>(text));
 }
 
-/// A small valid 2-D run file in our layout (float64; scalars (N), vectors (N, 3)); tests change one thing each.
+/// A small valid 2-D run file in our layout (float64; scalars (N), vectors (N, 3)); tests change one thing
+/// each.
 struct RunFileSpec {
   bool write_header = true;
   bool write_particles = true;
@@ -116,7 +119,8 @@ void write_run_file(const std::string& path, const RunFileSpec& spec) {
     const auto scalars = [&particles](const char* name, const auto& values) {
       if (values) write_dataset(particles, name, *values, {values->size()});
     };
-    if (spec.coordinates) write_dataset(particles, "Coordinates", *spec.coordinates, {spec.coordinates->size() / 3, 3});
+    if (spec.coordinates)
+      write_dataset(particles, "Coordinates", *spec.coordinates, {spec.coordinates->size() / 3, 3});
     if (spec.masses && spec.masses_columns > 0) {
       write_dataset(particles, "Masses", *spec.masses,
                     {spec.masses->size() / spec.masses_columns, spec.masses_columns});
@@ -237,7 +241,8 @@ TEST(RunFile, OurAdditionsOverrideDefaults) {
       write_string_attribute(parameters, "kernel", "wendland_c4", false);
       write_attribute(parameters, "end_time", std::vector<double>{4.0});
       write_attribute(parameters, "grad_h", std::vector<std::int64_t>{0});
-      write_attribute(parameters, "threads", std::vector<double>{2.0});  // whole-number float: accepted as int
+      write_attribute(parameters, "threads",
+                      std::vector<double>{2.0});  // whole-number float: accepted as int
     }
     {
       const Id materials = create_group(file, "Materials");
@@ -390,7 +395,8 @@ TEST_P(RunFileRejects, WithInputErrorNamingTheProblem) {
   } catch (const InputError& error) {
     const std::string message = error.what();
     EXPECT_NE(message.find(path), std::string::npos) << message;
-    for (const auto& part : GetParam().message_parts) EXPECT_NE(message.find(part), std::string::npos) << message;
+    for (const auto& part : GetParam().message_parts)
+      EXPECT_NE(message.find(part), std::string::npos) << message;
   }
 }
 
@@ -622,8 +628,8 @@ RunData<Dim> full_run_data() {
 
 template <class DimConstant>
 class CheckpointRoundTrip : public ::testing::Test {};
-using Dimensions =
-    ::testing::Types<std::integral_constant<int, 1>, std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
+using Dimensions = ::testing::Types<std::integral_constant<int, 1>, std::integral_constant<int, 2>,
+                                    std::integral_constant<int, 3>>;
 TYPED_TEST_SUITE(CheckpointRoundTrip, Dimensions);
 
 TYPED_TEST(CheckpointRoundTrip, RestoresEveryFieldBitForBit) {

@@ -1,9 +1,4 @@
 // diagnostics.csv (restart truncation), run.json encoding and atomic text files.
-#include "io/text_outputs.hpp"
-
-#include "core/errors.hpp"
-#include "io/io_test_support.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,6 +8,10 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "core/errors.hpp"
+#include "io/io_test_support.hpp"
+#include "io/text_outputs.hpp"
 
 namespace spsph::io {
 namespace {
@@ -92,7 +91,8 @@ TEST(Diagnostics, RowOfWrongLengthIsRejected) {
 
 TEST(Diagnostics, UnwritablePathIsAnOutputError) {
   const ScratchDirectory scratch;
-  EXPECT_THROW(DiagnosticsWriter((scratch.path() / "no" / "diagnostics.csv").string(), columns, 0, false), OutputError);
+  EXPECT_THROW(DiagnosticsWriter((scratch.path() / "no" / "diagnostics.csv").string(), columns, 0, false),
+               OutputError);
 }
 
 TEST(Json, EscapesStringsAndWritesExactOrNullNumbers) {

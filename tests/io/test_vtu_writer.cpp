@@ -1,9 +1,4 @@
 // VTU frames read back with VTK's own reader, and the .pvd collection.
-#include "io/vtu_writer.hpp"
-
-#include "core/errors.hpp"
-#include "io/io_test_support.hpp"
-
 #include <gtest/gtest.h>
 #include <vtkCellType.h>
 #include <vtkDataArray.h>
@@ -21,15 +16,19 @@
 #include <string>
 #include <vector>
 
+#include "core/errors.hpp"
+#include "io/io_test_support.hpp"
+#include "io/vtu_writer.hpp"
+
 namespace spsph::io {
 namespace {
 
 using test::read_text;
 using test::ScratchDirectory;
 
-const std::vector<std::string_view> all_fields{"density",     "pressure",         "internal_energy", "velocity",
-                                               "mass",        "smoothing_length", "pseudo_density",  "pseudo_mass",
-                                               "material_id", "particle_id",      "sound_speed",     "neighbour_count"};
+const std::vector<std::string_view> all_fields{
+    "density",        "pressure",    "internal_energy", "velocity",    "mass",        "smoothing_length",
+    "pseudo_density", "pseudo_mass", "material_id",     "particle_id", "sound_speed", "neighbour_count"};
 
 vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const std::string& path) {
   auto reader = vtkSmartPointer<vtkXMLUnstructuredGridReader>::New();
@@ -145,7 +144,8 @@ TEST(VtuFrame, WritesOnlyTheRequestedFieldsIn3D) {
 TEST(VtuFrame, UnknownFieldIsRejected) {
   const ScratchDirectory scratch;
   const ParticleSet<2> particles = sample_particles();
-  EXPECT_THROW(write_vtu_frame<2>(scratch.file("frame.vtu"), particles, 0.0, {"densty"}), std::invalid_argument);
+  EXPECT_THROW(write_vtu_frame<2>(scratch.file("frame.vtu"), particles, 0.0, {"densty"}),
+               std::invalid_argument);
 }
 
 TEST(VtuFrame, UnwritablePathIsAnOutputError) {

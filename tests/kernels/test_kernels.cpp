@@ -1,11 +1,11 @@
 // Kernel normalisation, gradient and h-derivative, typed over every registered kernel and dimension.
-#include "kernels/kernels.hpp"
-#include "support/typed.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
+
+#include "kernels/kernels.hpp"
+#include "support/typed.hpp"
 
 namespace spsph {
 namespace {
@@ -43,8 +43,9 @@ TYPED_TEST(KernelTest, GradientIntegratesToZeroAndMatchesFiniteDifference) {
   constexpr int D = TypeParam::dim;
   const double h = 0.5;
   const double support = K::template support<D>(h);
-  // The first moment of dW/dr over the radial line: integral of dW/dr dr = W(H) - W(0) = -W(0) (a check of the
-  // derivative against the values); the vector integral of grad W vanishes by symmetry of the radial form.
+  // The first moment of dW/dr over the radial line: integral of dW/dr dr = W(H) - W(0) = -W(0) (a check of
+  // the derivative against the values); the vector integral of grad W vanishes by symmetry of the radial
+  // form.
   const int intervals = 4000;
   const double dr = support / intervals;
   double sum = 0.0;
@@ -61,8 +62,10 @@ TYPED_TEST(KernelTest, GradientIntegratesToZeroAndMatchesFiniteDifference) {
     const double fd = (K::template value<D>(r + eps, h) - K::template value<D>(r - eps, h)) / (2 * eps);
     EXPECT_NEAR(K::template evaluate<D>(r, h).dw_dr, fd, 1e-6 * std::abs(fd) + 1e-9 * w0);
     const double eps_h = 1e-6 * h;
-    const double fd_h = (K::template value<D>(r, h + eps_h) - K::template value<D>(r, h - eps_h)) / (2 * eps_h);
-    EXPECT_NEAR(K::template evaluate<D>(r, h).template dw_dh<D>(r, h), fd_h, 1e-6 * std::abs(fd_h) + 1e-9 * w0 / h);
+    const double fd_h =
+        (K::template value<D>(r, h + eps_h) - K::template value<D>(r, h - eps_h)) / (2 * eps_h);
+    EXPECT_NEAR(K::template evaluate<D>(r, h).template dw_dh<D>(r, h), fd_h,
+                1e-6 * std::abs(fd_h) + 1e-9 * w0 / h);
   }
   // Compact support: zero at and beyond H.
   EXPECT_EQ(K::template value<D>(support, h), 0.0);

@@ -1,12 +1,12 @@
 // Momentum and energy conservation of every registered method over 100 steps of a disordered box.
+#include <gtest/gtest.h>
+
+#include <random>
+
 #include "core/hydro.hpp"
 #include "integrators/leapfrog.hpp"
 #include "support/lattice.hpp"
 #include "support/typed.hpp"
-
-#include <gtest/gtest.h>
-
-#include <random>
 
 namespace spsph {
 namespace {

@@ -1,9 +1,9 @@
 // The density pass on a uniform lattice, typed over every registered method and dimension.
+#include <gtest/gtest.h>
+
 #include "core/hydro.hpp"
 #include "support/lattice.hpp"
 #include "support/typed.hpp"
-
-#include <gtest/gtest.h>
 
 namespace spsph {
 namespace {
@@ -18,7 +18,8 @@ TYPED_TEST(DensityTest, UniformLatticeDensityEqualsTheExactLatticeSum) {
   const int n = D == 1 ? 64 : (D == 2 ? 24 : 10);
   const double rho0 = 2.5;
   auto p = testing_support::lattice<D>(n, rho0, 1.5);
-  for (auto& h : p.smoothing_length) h *= 1.07;  // start off the solution so that the iteration has work to do
+  for (auto& h : p.smoothing_length)
+    h *= 1.07;  // start off the solution so that the iteration has work to do
   const auto box = testing_support::periodic_unit_box<D>();
   RunConfig config;
   config.h_tolerance = 1e-8;

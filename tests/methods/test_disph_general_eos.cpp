@@ -1,12 +1,12 @@
 // DISPH's general-EoS form (Y = m P / rho) against its pressure-energy form, and its pressure clamp.
+#include <gtest/gtest.h>
+
+#include <random>
+
 #include "core/hydro.hpp"
 #include "integrators/leapfrog.hpp"
 #include "methods/registry.hpp"
 #include "support/lattice.hpp"
-
-#include <gtest/gtest.h>
-
-#include <random>
 
 namespace spsph {
 namespace {

@@ -1,11 +1,11 @@
 // SPSPH's pseudo-density diffusion carried by Z, on a static disordered particle set (diffusion only).
-#include "core/hydro.hpp"
-#include "methods/spsph/spsph.hpp"
-#include "support/lattice.hpp"
-
 #include <gtest/gtest.h>
 
 #include <numeric>
+
+#include "core/hydro.hpp"
+#include "methods/spsph/spsph.hpp"
+#include "support/lattice.hpp"
 
 namespace spsph {
 namespace {

@@ -1,22 +1,24 @@
 // The cell list finds exactly the brute-force neighbour sets: random and lattice sets, periodic and open.
-#include "neighbours/cell_list.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <random>
 
+#include "neighbours/cell_list.hpp"
+
 namespace spsph {
 namespace {
 
 template <int Dim>
-void expect_cell_list_equals_brute_force(const std::vector<Vec<Dim>>& positions, const Box<Dim>& box, double radius) {
+void expect_cell_list_equals_brute_force(const std::vector<Vec<Dim>>& positions, const Box<Dim>& box,
+                                         double radius) {
   CellList<Dim> cells;
   cells.build(box, positions, radius);
   for (std::size_t i = 0; i < positions.size(); ++i) {
     std::vector<Index> found;
     cells.for_each_candidate(positions[i], [&](Index j) {
-      if (box.separation(positions[i], positions[static_cast<std::size_t>(j)]).norm() < radius) found.push_back(j);
+      if (box.separation(positions[i], positions[static_cast<std::size_t>(j)]).norm() < radius)
+        found.push_back(j);
     });
     std::sort(found.begin(), found.end());
     const auto expected = brute_force_neighbours(box, positions, static_cast<Index>(i), radius);
@@ -43,7 +45,8 @@ std::vector<Vec<Dim>> lattice_positions(const Box<Dim>& box, int per_side) {
   for (int k = 0; k < total; ++k) {
     int rest = k;
     for (int a = 0; a < Dim; ++a) {
-      positions[static_cast<std::size_t>(k)][a] = box.lower[a] + (rest % per_side + 0.5) * box.size[a] / per_side;
+      positions[static_cast<std::size_t>(k)][a] =
+          box.lower[a] + (rest % per_side + 0.5) * box.size[a] / per_side;
       rest /= per_side;
     }
   }
@@ -61,7 +64,8 @@ Box<Dim> make_box(bool periodic) {
 
 template <class T>
 class CellListTest : public ::testing::Test {};
-using Dims = ::testing::Types<std::integral_constant<int, 1>, std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
+using Dims = ::testing::Types<std::integral_constant<int, 1>, std::integral_constant<int, 2>,
+                              std::integral_constant<int, 3>>;
 TYPED_TEST_SUITE(CellListTest, Dims);
 
 TYPED_TEST(CellListTest, RandomSetsPeriodicAndOpen) {
@@ -82,7 +86,8 @@ TYPED_TEST(CellListTest, LatticeSetsPeriodicAndOpen) {
     const auto positions = lattice_positions(box, per_side);
     // A radius equal to a multiple of the spacing puts neighbours exactly on the boundary: the strict
     // inequality must agree between both searches.
-    for (double radius : {2.0 / per_side, 3.3 / per_side}) expect_cell_list_equals_brute_force(positions, box, radius);
+    for (double radius : {2.0 / per_side, 3.3 / per_side})
+      expect_cell_list_equals_brute_force(positions, box, radius);
   }
 }
 

@@ -1,18 +1,19 @@
 // Small particle sets for tests: periodic lattices with optional seeded jitter.
 #pragma once
 
-#include "core/box.hpp"
-#include "core/particles.hpp"
-
 #include <cmath>
 #include <random>
+
+#include "core/box.hpp"
+#include "core/particles.hpp"
 
 namespace spsph::testing_support {
 
 /// n^Dim particles on a square/cubic lattice in the periodic unit box [0, 1)^Dim, displaced by
 /// jitter * spacing * U(-1, 1) per axis; density rho, internal energy u, Z = cell volume, h = eta dx.
 template <int Dim>
-ParticleSet<Dim> lattice(int n, double rho, double u, double jitter = 0.0, unsigned seed = 1, double eta = 1.2348) {
+ParticleSet<Dim> lattice(int n, double rho, double u, double jitter = 0.0, unsigned seed = 1,
+                         double eta = 1.2348) {
   ParticleSet<Dim> p;
   Index total = 1;
   for (int a = 0; a < Dim; ++a) total *= n;

@@ -1,12 +1,12 @@
 // Typed-test lists derived from the registry tuples, so a new method or kernel is tested automatically.
 #pragma once
 
-#include "kernels/kernels.hpp"
-#include "methods/registry.hpp"
-
 #include <gtest/gtest.h>
 
 #include <tuple>
+
+#include "kernels/kernels.hpp"
+#include "methods/registry.hpp"
 
 namespace spsph::testing_support {
 

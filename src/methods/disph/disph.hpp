@@ -1,17 +1,18 @@
 // Density-independent SPH (pressure-energy) with grad-h terms, and its general-EoS form.
 #pragma once
 
+#include <string_view>
+
 #include "methods/general_volume.hpp"
 #include "methods/output_fields.hpp"
 #include "physics/viscosity.hpp"
-
-#include <string_view>
 
 namespace spsph {
 
 struct Disph {
   static constexpr std::string_view name = "disph";
-  static constexpr std::string_view description = "density-independent SPH, pressure-energy (Saitoh & Makino 2013)";
+  static constexpr std::string_view description =
+      "density-independent SPH, pressure-energy (Saitoh & Makino 2013)";
   static constexpr bool evolves_pseudo_mass = false;
   static constexpr bool integrates_pseudo_density = false;
 
@@ -19,7 +20,8 @@ struct Disph {
 
   /// Ideal gas: x_i = (gamma-1) m_i u_i, so y_i = P_i = sum_j (gamma-1) m_j u_j W(r_ij, h_i)
   /// (Saitoh & Makino 2013, ApJ 768, 44; REFERENCES.md). Other EoS: x_i = Y_i = m_i P_i / rho_i from the last
-  /// evaluation (general-EoS DISPH as in OpenSPH's DensityIndependentSolver; REFERENCES.md), kept in pseudo_mass.
+  /// evaluation (general-EoS DISPH as in OpenSPH's DensityIndependentSolver; REFERENCES.md), kept in
+  /// pseudo_mass.
   template <int Dim>
   static double volume_weight(const ParticleSet<Dim>& p, Index i, const EosTable& eos) {
     const auto k = static_cast<std::size_t>(i);

@@ -1,19 +1,20 @@
 // SPH with smoothed pseudo-density (Yamamoto, seed note; Yamamoto, Saitoh & Makino 2015, PASJ 67, 37).
 #pragma once
 
+#include <algorithm>
+#include <string_view>
+
 #include "methods/general_volume.hpp"
 #include "methods/output_fields.hpp"
 #include "physics/diffusion.hpp"
 #include "physics/viscosity.hpp"
 
-#include <algorithm>
-#include <string_view>
-
 namespace spsph {
 
 struct Spsph {
   static constexpr std::string_view name = "spsph";
-  static constexpr std::string_view description = "SPH with smoothed pseudo-density (pseudo-mass Z, y = sum Z W)";
+  static constexpr std::string_view description =
+      "SPH with smoothed pseudo-density (pseudo-mass Z, y = sum Z W)";
   static constexpr bool evolves_pseudo_mass = true;
   static constexpr bool integrates_pseudo_density = true;  // only in the 'integrated' variant (see driver)
 
@@ -44,8 +45,8 @@ struct Spsph {
     const auto& p = view.particles;
     const auto i = static_cast<std::size_t>(g.i);
     const auto j = static_cast<std::size_t>(g.j);
-    const double d_ij = diffusion::coefficient(prm.diffusion_alpha, p.smoothing_length[i], p.smoothing_length[j],
-                                               p.sound_speed[i], p.sound_speed[j]);
+    const double d_ij = diffusion::coefficient(prm.diffusion_alpha, p.smoothing_length[i],
+                                               p.smoothing_length[j], p.sound_speed[i], p.sound_speed[j]);
     const double sign = prm.spsph_variant == MethodParameters::SpsphVariant::printed_sign ? -1.0 : 1.0;
     const double lap_term = sign * diffusion::laplacian_pair(view, g, d_ij);
     acc.pseudo_mass_rate += (p.pseudo_mass[i] / p.pseudo_density[i]) * lap_term;

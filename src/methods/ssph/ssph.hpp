@@ -1,11 +1,11 @@
 // Standard SPH in density-energy form with grad-h terms.
 #pragma once
 
+#include <string_view>
+
 #include "methods/general_volume.hpp"
 #include "methods/output_fields.hpp"
 #include "physics/viscosity.hpp"
-
-#include <string_view>
 
 namespace spsph {
 
