@@ -1,0 +1,75 @@
+"""The 'interfaces' layout: particles by density (log) and by material, an SPH-interpolated plane through the
+interface showing density and pseudo_density (over the Shepard sum), and the material-fraction contour 0.5
+marking the interface."""
+
+from __future__ import annotations
+
+from paraview import simple
+
+from . import style
+from .run_info import RunInfo
+from .sampling import SHEPARD_SUM, iso_line, sph_plane
+
+NAME = "interfaces"
+MATERIAL_FRACTION = "material_fraction"
+NORMALISED_PSEUDO_DENSITY = "pseudo_density_normalised"
+
+
+def default_interface_material(run: RunInfo) -> int:
+    """The enclosed phase: the material with the fewest particles (the highest id on a tie)."""
+    return min(run.material_counts, key=lambda material: (run.material_counts[material], -material))
+
+
+def build(reader, run: RunInfo, interface_material: int | None = None):
+    """Create the pipeline and the four views of the interfaces layout; return the layout."""
+    if run.dimension < 2:
+        raise ValueError(f"{run.run_dir}: the interfaces view needs a 2D or 3D run")
+    material = default_interface_material(run) if interface_material is None else interface_material
+    fraction = simple.Calculator(registrationName=f"fraction of material {material}", Input=reader)
+    fraction.ResultArrayName = MATERIAL_FRACTION
+    fraction.Function = f"material_id == {material}"
+    fraction.ResultArrayType = "Double"
+    # The plane passes through the middle of the box: z = 0 in 2D.
+    plane = sph_plane("interface plane (SPH interpolated)", fraction, run, center=run.center)
+    interface = iso_line("interface (material fraction 0.5)", plane, MATERIAL_FRACTION, 0.5)
+
+    shown = "density" if "density" in run.point_arrays else "pseudo_density"
+    density_view = style.create_render_view("interfaces: density", run)
+    style.colour_by(style.show_particles(reader, density_view, run), density_view, shown, shown,
+                    log_scale=True, value_range=run.value_ranges[shown])
+    style.annotate_time(reader, density_view)
+    style.title(density_view, f"{shown} (log scale)")
+
+    material_view = style.create_render_view("interfaces: material", run)
+    style.colour_by_material(style.show_particles(reader, material_view, run), material_view,
+                             sorted(run.material_counts))
+    style.show_line(interface, material_view, style.INTERFACE_LINE_COLOUR)
+    style.title(material_view, f"material_id; line: fraction of {material} = 0.5")
+
+    views = [density_view, material_view]
+    if "density" in run.point_arrays:  # sum_j m_j W: the SPH density estimate itself
+        views.append(plane_view("density", plane, interface, run, "density, SPH-interpolated plane",
+                                log_scale=True))
+    if "pseudo_density" in run.point_arrays:
+        # y ~ 1 varies by far less than the interpolation's own error (the Shepard sum, ~1 +- a few %):
+        # divide by it to see y itself.
+        normalised = simple.Calculator(registrationName="pseudo_density / Shepard sum", Input=plane)
+        normalised.ResultArrayName = NORMALISED_PSEUDO_DENSITY
+        normalised.Function = f'pseudo_density / "{SHEPARD_SUM}"'
+        normalised.ReplaceInvalidResults = 1  # outside the particles the Shepard sum is 0
+        normalised.ReplacementValue = 0.0
+        views.append(plane_view(NORMALISED_PSEUDO_DENSITY, normalised, interface, run,
+                                "pseudo_density / Shepard sum, plane", value_array="pseudo_density"))
+    return style.layout_of(NAME, views, columns=2)
+
+
+def plane_view(array: str, sampled, interface, run: RunInfo, caption: str, log_scale: bool = False,
+               value_array: str | None = None):
+    """A view of one interpolated array on the plane, coloured over the particles' range, with the interface."""
+    view = style.create_render_view(f"interfaces: interpolated {array}", run)
+    style.colour_by(simple.Show(sampled, view, "GeometryRepresentation"), view, array, array,
+                    log_scale=log_scale, value_range=run.value_ranges[value_array or array])
+    style.show_line(interface, view, style.INTERFACE_LINE_COLOUR)
+    style.title(view, caption)
+    return view
+

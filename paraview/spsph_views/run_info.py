@@ -1,0 +1,141 @@
+"""What the state builders need to know about a run folder, read with VTK (no ParaView session needed)."""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ElementTree
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from vtkmodules.util import numpy_support
+from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+
+PVD_NAME = "particles.pvd"
+DIAGNOSTICS_NAME = "diagnostics.csv"
+
+# H = gamma_K h: compact support over the solver's smoothing length, SWIFT convention (REFERENCES.md, kernel table).
+SUPPORT_OVER_H = {
+    "cubic_spline": {1: 1.732051, 2: 1.778002, 3: 1.825742},
+    "wendland_c2": {1: 1.620185, 2: 1.897367, 3: 1.936492},
+    "wendland_c4": {1: 1.936492, 2: 2.171239, 3: 2.207940},
+}
+# ParaView's SPH kernels (vtkSPHKernel): support = CutoffFactor * SpatialStep. ParaView 5.11 has no Wendland C4;
+# its Wendland C2 ("SPHWendlandQuinticKernel") with the same support is the nearest shape.
+PARAVIEW_KERNEL = {
+    "cubic_spline": ("SPHCubicKernel", 2.0),
+    "wendland_c2": ("SPHWendlandQuinticKernel", 2.0),
+    "wendland_c4": ("SPHWendlandQuinticKernel", 2.0),
+}
+DEFAULT_KERNEL = "cubic_spline"
+DEFAULT_ETA = 1.2348
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """Geometry, arrays and materials of a run, taken from its first and last frames and run.json."""
+
+    run_dir: Path
+    frame_times: tuple[float, ...]
+    frame_files: tuple[str, ...]
+    dimension: int
+    bounds: tuple[float, float, float, float, float, float]  # union over the first and last frame
+    smoothing_length: float  # median h of the first frame
+    particle_spacing: float  # h / eta
+    kernel: str
+    point_arrays: tuple[str, ...]
+    material_counts: dict[int, int]  # particles per material id in the first frame
+    max_speed: float  # over the first and last frame
+    value_ranges: dict[str, tuple[float, float]]  # (min, max) of each scalar array over the first and last frame
+
+    @property
+    def pvd_path(self) -> Path:
+        return self.run_dir / PVD_NAME
+
+    @property
+    def diagnostics_path(self) -> Path:
+        return self.run_dir / DIAGNOSTICS_NAME
+
+    @property
+    def center(self) -> tuple[float, float, float]:
+        b = self.bounds
+        return (0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5]))
+
+    @property
+    def paraview_kernel(self) -> tuple[str, float]:
+        """ParaView kernel proxy name and its SpatialStep, so that its support equals the solver's H."""
+        name, cutoff_factor = PARAVIEW_KERNEL[self.kernel]
+        support = SUPPORT_OVER_H[self.kernel][self.dimension] * self.smoothing_length
+        return name, support / cutoff_factor
+
+
+def read_pvd(pvd_path: Path) -> list[tuple[float, str]]:
+    """(physical time, frame file) for each DataSet of a .pvd collection, in file order."""
+    root = ElementTree.parse(pvd_path).getroot()
+    return [(float(entry.get("timestep", "0")), entry.get("file", "")) for entry in root.iter("DataSet")]
+
+
+def read_frame(path: Path) -> dict[str, np.ndarray]:
+    """Points and point data of one VTU frame as numpy arrays ('points' holds the coordinates)."""
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    grid = reader.GetOutput()
+    if grid is None or grid.GetNumberOfPoints() == 0:
+        raise ValueError(f"{path}: no particles")
+    arrays = {"points": numpy_support.vtk_to_numpy(grid.GetPoints().GetData())}
+    point_data = grid.GetPointData()
+    for index in range(point_data.GetNumberOfArrays()):
+        arrays[point_data.GetArrayName(index)] = numpy_support.vtk_to_numpy(point_data.GetArray(index))
+    return arrays
+
+
+def infer_dimension(points: np.ndarray) -> int:
+    """2D runs have z = 0 and 1D runs y = z = 0 (contract: run file)."""
+    span = np.ptp(points, axis=0)
+    scale = max(float(span.max()), 1e-300)
+    flat = span <= 1e-12 * scale
+    return 1 if flat[1] and flat[2] else 2 if flat[2] else 3
+
+
+def load_run_info(run_dir: Path) -> RunInfo:
+    """Read particles.pvd, its first and last frames, and run.json's kernel and eta (defaults when absent)."""
+    run_dir = run_dir.resolve()
+    frames = read_pvd(run_dir / PVD_NAME)
+    if not frames:
+        raise ValueError(f"{run_dir / PVD_NAME}: lists no frames")
+    first = read_frame(run_dir / frames[0][1])
+    last = read_frame(run_dir / frames[-1][1]) if len(frames) > 1 else first
+    for name in ("smoothing_length", "material_id"):
+        if name not in first:
+            raise ValueError(f"{run_dir / frames[0][1]}: point data '{name}' missing")
+    parameters = {}
+    run_json = run_dir / "run.json"
+    if run_json.is_file():
+        parameters = json.loads(run_json.read_text()).get("parameters", {}) or {}
+    kernel = str(parameters.get("kernel", DEFAULT_KERNEL))
+    if kernel not in PARAVIEW_KERNEL:
+        raise ValueError(f"{run_json}: kernel '{kernel}' unknown; expected one of {sorted(PARAVIEW_KERNEL)}")
+    eta = float(parameters.get("eta", DEFAULT_ETA))
+    all_points = np.concatenate([first["points"], last["points"]])
+    lower, upper = all_points.min(axis=0), all_points.max(axis=0)
+    smoothing_length = float(np.median(first["smoothing_length"]))
+    ids, counts = np.unique(np.asarray(first["material_id"]).astype(np.int64), return_counts=True)
+    speeds = [float(np.linalg.norm(frame["velocity"], axis=1).max())
+              for frame in (first, last) if "velocity" in frame]
+    return RunInfo(
+        run_dir=run_dir,
+        frame_times=tuple(time for time, _ in frames),
+        frame_files=tuple(name for _, name in frames),
+        dimension=infer_dimension(first["points"]),
+        bounds=tuple(float(value) for pair in zip(lower, upper) for value in pair),
+        smoothing_length=smoothing_length,
+        particle_spacing=smoothing_length / eta,
+        kernel=kernel,
+        point_arrays=tuple(name for name in first if name != "points"),
+        material_counts={int(i): int(c) for i, c in zip(ids, counts)},
+        max_speed=max(speeds, default=0.0),
+        value_ranges={name: (float(min(np.min(first[name]), np.min(last[name]))),
+                             float(max(np.max(first[name]), np.max(last[name]))))
+                      for name in first if name != "points" and np.ndim(first[name]) == 1 and name in last},
+    )

@@ -1,0 +1,186 @@
+"""The spsph command line: `spsph run <scene>`, `spsph preview <scene>`, `spsph view <run>`, `spsph main`,
+`spsph validate`.
+
+Each subcommand is one add_<name>_parser function that registers its arguments and handler; scenes are
+the TOML files of pipelines/scenes/ (or a path to one), built through runs.load_scene.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from . import __version__, main_job, runs, solver, validation, view
+from .scene import SceneError, shipped_scenes, write_preview
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of bin/spsph; returns the exit status."""
+    parser = build_parser()
+    arguments = parser.parse_args(argv)
+    try:
+        return arguments.handler(arguments)
+    except (SceneError, solver.SolverNotFoundError, view.ParaViewError, ValueError, RuntimeError, OSError) as error:
+        print(f"spsph: error: {error}", file=sys.stderr)
+        return 2
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every subcommand."""
+    parser = argparse.ArgumentParser(prog="spsph", description="SPH workflow: scene -> particles -> solver -> "
+                                     "frames -> metrics and charts.")
+    parser.add_argument("--version", action="version", version=f"spsph pipeline {__version__}")
+    subcommands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    add_run_parser(subcommands)
+    add_preview_parser(subcommands)
+    add_view_parser(subcommands)
+    add_main_parser(subcommands)
+    add_validate_parser(subcommands)
+    return parser
+
+
+def add_run_parser(subcommands: argparse._SubParsersAction) -> None:
+    """`spsph run <scene>`: particles -> run.h5 -> solver -> metrics.csv, first_last.png, inspect.pvsm."""
+    command = subcommands.add_parser("run", help="run one scene with one method",
+                                     description="Builds the scene, writes <output-root>/<scene>/<method>/run.h5, "
+                                     "runs the solver there and writes metrics.csv, first_last.png and the "
+                                     "ParaView state inspect.pvsm.")
+    _add_scene_arguments(command)
+    _add_solver_arguments(command)
+    command.set_defaults(handler=_run_command)
+
+
+def add_preview_parser(subcommands: argparse._SubParsersAction) -> None:
+    """`spsph preview <scene>`: the particles and region geometry as VTU, without running anything."""
+    command = subcommands.add_parser("preview", help="write a scene's particles and geometry as VTU",
+                                     description="Builds the scene and writes particles.vtu (every field, "
+                                     "material and region ids), one VTU per region geometry and legend.json, "
+                                     "for ParaView; runs nothing.")
+    _add_scene_arguments(command)
+    command.add_argument("--out", type=Path, help="output folder (default <output-root>/<scene>/preview)")
+    command.add_argument("--output-root", type=Path, default=Path("runs"), help="folder of all runs (runs)")
+    command.set_defaults(handler=_preview_command)
+
+
+def add_view_parser(subcommands: argparse._SubParsersAction) -> None:
+    """`spsph view <run>`: renders the run's ParaView views to PNG headlessly (pvbatch under xvfb-run)."""
+    command = subcommands.add_parser("view", help="render a run's ParaView views to PNG",
+                                     description="Loads <run>/inspect.pvsm in pvbatch (under xvfb-run, retargeted "
+                                     "to the run folder wherever it now is) and writes <run>/views/<view>.png at "
+                                     "the last frame; with --frames also one PNG per frame.")
+    command.add_argument("run", type=Path, help="a run folder (runs/<scene>/<method>)")
+    command.add_argument("--frames", action="store_true", help="also render every frame")
+    command.set_defaults(handler=_view_command)
+
+
+def add_main_parser(subcommands: argparse._SubParsersAction) -> None:
+    """`spsph main`: the hydrostatic square with every method, Figure 1 and the metrics."""
+    command = subcommands.add_parser(
+        "main", help="hydrostatic square with every method: figure1.png, metrics.png, metrics_summary.csv",
+        description=f"Runs {main_job.SCENE} ({main_job.RESOLUTION}^2 to t = {main_job.END_TIME:g}, frames every "
+        f"{main_job.OUTPUT_INTERVAL:g}) with every method the solver lists, side by side, then writes "
+        "figure1.png, metrics.png and metrics_summary.csv and prints the metrics at half and full time.")
+    command.add_argument("--n", type=int, default=main_job.RESOLUTION,
+                         help=f"particles per side ({main_job.RESOLUTION})")
+    command.add_argument("--end-time", type=float, default=main_job.END_TIME, help=f"end time ({main_job.END_TIME:g})")
+    _add_solver_arguments(command)
+    command.set_defaults(handler=_main_command)
+
+
+def add_validate_parser(subcommands: argparse._SubParsersAction) -> None:
+    """`spsph validate`: the long validation runs into <output-root>/validation/."""
+    command = subcommands.add_parser(
+        "validate", help="long validation runs: square table, alpha_D sweep, Sod convergence",
+        description="Writes <output-root>/validation/: square_table.md/.csv (the hydrostatic square at 128^2 to "
+        "t = 8, every method, cubic spline and Wendland C4; the moving and the exact-lattice variants at 64^2), "
+        "alpha_sweep.md/.csv (SPSPH's alpha_D, summed and integrated) and sod_convergence.md/.csv/.png (L1 over "
+        "n_left = 100-800, fitted order). Runs two single-threaded solvers at a time.",
+        epilog="Without --quick: about 30-40 minutes on 2 free cores (the 128^2 squares dominate).")
+    command.add_argument("--quick", action="store_true", help="a reduced set at low resolution (a smoke test)")
+    command.add_argument("--output-root", type=Path, default=Path("runs"), help="folder of all runs (runs)")
+    command.set_defaults(handler=_validate_command)
+
+
+def _add_scene_arguments(command: argparse.ArgumentParser) -> None:
+    command.add_argument("scene", help=f"a scene file (.toml) or a shipped scene: {', '.join(shipped_scenes())}")
+    command.add_argument("--method", help="SPH method (spsph-solver --list-methods); default: the scene's")
+    command.add_argument("--n", type=int, help="resolution: particles per unit length (sod_1d: particles in "
+                         "the left state [0, 0.5))")
+    command.add_argument("--kernel", help="cubic_spline, wendland_c2 or wendland_c4; default: the scene's")
+    command.add_argument("--end-time", type=float, help="physical end time; default: the scene's")
+    command.add_argument("--output-interval", type=float, help="time between frames; default: the scene's")
+    command.add_argument("--jitter", type=float, help="seeded lattice displacement in spacings "
+                         "(resolution.jitter.fraction)")
+    command.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="settings",
+                         help="any scene key, dotted (region.2.density=3, method.diffusion.alpha=0.1); "
+                         "VALUE is read as TOML (repeatable)")
+    command.add_argument("--force", action="store_true", help="build beyond resolution.max_particles")
+
+
+def _add_solver_arguments(command: argparse.ArgumentParser) -> None:
+    command.add_argument("--output-root", type=Path, default=Path("runs"), help="folder of all runs (runs)")
+    command.add_argument("--threads", type=int, help="OpenMP threads of each solver run (default: run: all "
+                         "cores; main: 1 per run on up to 3 cores, else the cores split)")
+    command.add_argument("--solver-arg", action="append", default=[], metavar="ARGS",
+                         help="extra solver arguments, split like a shell, e.g. --solver-arg='--cfl 0.2' "
+                         "(repeatable)")
+    command.add_argument("--no-states", action="store_true", help="do not write the ParaView state inspect.pvsm")
+
+
+def _scene_options(arguments: argparse.Namespace) -> runs.SceneOptions:
+    return runs.SceneOptions(n=arguments.n, method=arguments.method, kernel=arguments.kernel,
+                             end_time=arguments.end_time, jitter=arguments.jitter,
+                             output_interval=arguments.output_interval,
+                             overrides=runs.parse_settings(arguments.settings))
+
+
+def _extra_solver_arguments(arguments: argparse.Namespace) -> list[str]:
+    return [word for text in arguments.solver_arg for word in shlex.split(text)]
+
+
+def _solver_arguments(arguments: argparse.Namespace) -> list[str]:
+    threads = [] if arguments.threads is None else ["--threads", str(arguments.threads)]
+    return threads + _extra_solver_arguments(arguments)
+
+
+def _run_command(arguments: argparse.Namespace) -> int:
+    solver_path = solver.find_solver()
+    scene, particles = runs.load_scene(arguments.scene, _scene_options(arguments), force=arguments.force)
+    run = runs.prepare_run(scene, particles, runs.default_run_dir(arguments.output_root, particles),
+                           _solver_arguments(arguments))
+    result = runs.run_scene(run, solver_path)
+    print("\n".join(runs.summary_lines(result)))
+    if result.has_frames and not arguments.no_states:
+        written = runs.write_paraview_states(result)
+        print(f"  written: {', '.join(str(path) for path in written)}")
+    return result.exit_code
+
+
+def _preview_command(arguments: argparse.Namespace) -> int:
+    scene, particles = runs.load_scene(arguments.scene, _scene_options(arguments), force=arguments.force)
+    out = arguments.out or arguments.output_root / scene.name / "preview"
+    written = write_preview(scene, particles, out)
+    print(f"preview of {scene.name}: {particles.count} particles")
+    for path in written:
+        print(f"  written: {path}")
+    return 0
+
+
+def _view_command(arguments: argparse.Namespace) -> int:
+    for path in view.render_views(arguments.run, frames=arguments.frames):
+        print(f"  written: {path}")
+    return 0
+
+
+def _main_command(arguments: argparse.Namespace) -> int:
+    return main_job.main_job(main_job.MainOptions(
+        output_root=arguments.output_root, resolution=arguments.n, end_time=arguments.end_time,
+        threads=arguments.threads, extra_solver_arguments=tuple(_extra_solver_arguments(arguments)),
+        write_states=not arguments.no_states))
+
+
+def _validate_command(arguments: argparse.Namespace) -> int:
+    return validation.validate(arguments.output_root, validation.QUICK if arguments.quick else validation.FULL)

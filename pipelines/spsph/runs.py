@@ -1,0 +1,203 @@
+"""Runs of scenes: a scene file and overrides -> particles -> run file -> solver -> metrics.csv and
+first_last.png; many runs side by side (a few solver processes at a time); the ParaView states."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import frames, plots, runfile, solver, states
+from .analysis.scenes import analysis_for
+from .particles import Particles
+from .scene import Scene, build_particles
+from .scene import load_scene as load_scene_file
+
+RUN_FILE_NAME = "run.h5"
+METRICS_NAME = "metrics.csv"
+FIRST_LAST_NAME = "first_last.png"
+SOLVER_LOG_NAME = "solver.log"  # the solver's output when it runs beside others
+SERIAL_CORES = 3  # at most this many cores: one single-threaded solver process per run
+
+
+@dataclass(frozen=True)
+class SceneOptions:
+    """The command line's scene options; None keeps the scene file's value."""
+
+    n: int | None = None  # resolution; what it sets is the scene's (analysis.scenes: --n)
+    method: str | None = None
+    kernel: str | None = None
+    end_time: float | None = None
+    jitter: float | None = None  # resolution.jitter.fraction, in spacings
+    output_interval: float | None = None
+    overrides: dict = field(default_factory=dict)  # any dotted scene key (--set KEY=VALUE), applied last
+
+    def scene_overrides(self, scene_name: str) -> dict:
+        """The dotted scene keys these options set."""
+        overrides = {} if self.n is None else dict(analysis_for(scene_name).resolution_overrides(self.n))
+        for key, value in (("method.name", self.method), ("method.kernel", self.kernel),
+                           ("scene.end_time", self.end_time), ("resolution.jitter.fraction", self.jitter),
+                           ("scene.output_interval", self.output_interval)):
+            if value is not None:
+                overrides[key] = value
+        return {**overrides, **self.overrides}
+
+
+def parse_settings(settings: Sequence[str]) -> dict:
+    """--set KEY=VALUE strings -> {KEY: VALUE}; the scene reads VALUE as a TOML value where it parses."""
+    overrides = {}
+    for setting in settings:
+        key, separator, value = setting.partition("=")
+        if not separator or not key.strip():
+            raise ValueError(f"--set {setting!r}: expected KEY=VALUE with a dotted scene key, "
+                             "e.g. --set region.2.density=3")
+        overrides[key.strip()] = value.strip()
+    return overrides
+
+
+def load_scene(scene: str | os.PathLike, options: SceneOptions = SceneOptions(), force: bool = False,
+               report: Callable[[str], None] = print) -> tuple[Scene, Particles]:
+    """The scene (a shipped name or a .toml path) with the options applied, and its particles.
+
+    Every subcommand that takes a scene goes through here.
+    """
+    loaded = load_scene_file(scene)
+    overrides = options.scene_overrides(loaded.name)
+    if overrides:
+        loaded = loaded.with_overrides(overrides)
+    return loaded, build_particles(loaded, force=force, report=report)
+
+
+@dataclass
+class SceneRun:
+    """One run, ready to start: its run file is written."""
+
+    scene: Scene
+    particles: Particles
+    run_dir: Path
+    solver_arguments: list[str]
+
+    @property
+    def run_file(self) -> Path:
+        """<run_dir>/run.h5."""
+        return self.run_dir / RUN_FILE_NAME
+
+
+@dataclass
+class RunResult:
+    """What one run produced."""
+
+    run: SceneRun
+    exit_code: int
+    info: dict  # run.json
+    metrics: list[dict]  # rows of metrics.csv (empty when the scene has no metrics or no frames)
+
+    @property
+    def run_dir(self) -> Path:
+        """The run's folder."""
+        return self.run.run_dir
+
+    @property
+    def has_frames(self) -> bool:
+        """Whether the solver wrote a frame index."""
+        return (self.run_dir / frames.PVD_NAME).is_file()
+
+
+def prepare_run(scene: Scene, particles: Particles, run_dir: Path, solver_arguments: Sequence[str] = ()
+                ) -> SceneRun:
+    """Writes <run_dir>/run.h5."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    run = SceneRun(scene, particles, run_dir, list(solver_arguments))
+    runfile.write_run_file(run.run_file, particles)
+    return run
+
+
+def default_run_dir(output_root: Path, particles: Particles) -> Path:
+    """<output_root>/<scene>/<method>/ (contract "Output folder of a run")."""
+    return output_root / particles.scene_name / particles.parameters["method"]
+
+
+def finish_run(run: SceneRun, exit_code: int, info: dict) -> RunResult:
+    """metrics.csv (from the scene's analysis) and first_last.png of a run that wrote frames."""
+    result = RunResult(run, exit_code, info, [])
+    if result.has_frames:
+        analysis = analysis_for(run.particles.scene_name)
+        result.metrics = analysis.write_metrics(run.run_dir, run.particles)
+        plots.first_last_frame_png(run.run_dir, run.run_dir / FIRST_LAST_NAME, exact_density=analysis.exact_density)
+    return result
+
+
+def run_scene(run: SceneRun, solver_path: Path) -> RunResult:
+    """Runs the solver (its progress on the terminal), then finish_run."""
+    exit_code, info = solver.run(run.run_file, run.run_dir, run.solver_arguments, solver=solver_path)
+    return finish_run(run, exit_code, info)
+
+
+def run_side_by_side(runs: Sequence[SceneRun], solver_path: Path, parallel: int,
+                     on_finished: Callable[[RunResult], None] | None = None) -> list[RunResult]:
+    """Runs the solver on every run, at most `parallel` processes at a time, each writing its output to
+    <run>/solver.log; each run is finished (finish_run, then on_finished) in this thread as it ends.
+    The costliest runs start first (estimated_cost), so that the last to end is a short one. Returns the
+    results in the order of `runs`. Ctrl-C stops the runs not yet started; the running solvers get the
+    signal too and checkpoint."""
+    results: list[RunResult | None] = [None] * len(runs)
+    order = sorted(range(len(runs)), key=lambda index: estimated_cost(runs[index].particles), reverse=True)
+    pool = ThreadPoolExecutor(max_workers=max(1, parallel))
+    try:
+        futures: dict[Future, int] = {
+            pool.submit(solver.run, runs[index].run_file, runs[index].run_dir, runs[index].solver_arguments, False,
+                        solver_path, runs[index].run_dir / SOLVER_LOG_NAME): index
+            for index in order}
+        for future in as_completed(futures):
+            index = futures[future]
+            exit_code, info = future.result()
+            results[index] = finish_run(runs[index], exit_code, info)
+            if on_finished is not None:
+                on_finished(results[index])
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    return [result for result in results if result is not None]
+
+
+def estimated_cost(particles: Particles) -> float:
+    """Particles x CFL steps, up to a constant: N x end_time x max(c_s + |v|) / min(h) (the step is
+    dt ~ h / v_signal). Only for ordering runs."""
+    gamma = np.array([material["parameters"].get("gamma", 5.0 / 3.0) for material in particles.materials])
+    gamma_of_particle = gamma[particles.material_id]
+    sound_speed = np.sqrt(gamma_of_particle * (gamma_of_particle - 1.0) * particles.internal_energy)
+    signal = np.max(sound_speed + np.linalg.norm(particles.velocity, axis=1))
+    duration = particles.parameters.get("end_time", 1.0) - particles.parameters.get("start_time", 0.0)
+    return float(particles.count * duration * signal / np.min(particles.smoothing_length))
+
+
+def threads_per_run(concurrent_runs: int, cores: int | None = None) -> int:
+    """Solver threads for runs side by side: 1 on machines of up to SERIAL_CORES cores (one process per
+    core does better than OpenMP there), else the cores split between the runs."""
+    cores = cores or os.cpu_count() or 1
+    return 1 if cores <= SERIAL_CORES else max(1, cores // max(1, concurrent_runs))
+
+
+def write_paraview_states(result: RunResult) -> list[Path]:
+    """<run>/inspect.pvsm and inspect.py (states.write_states; the run's materials choose the views, the
+    scene's atmosphere is the material the free-surface view hides)."""
+    atmosphere = result.run.scene.atmosphere
+    return states.write_states(result.run_dir, atmosphere_ids=[] if atmosphere is None else [atmosphere.material_id])
+
+
+def summary_lines(result: RunResult) -> list[str]:
+    """What a run did, for the terminal."""
+    info = result.info
+    lines = [f"run: {result.run_dir}",
+             f"  outcome: {info.get('outcome', 'unknown')} (exit code {result.exit_code})"
+             + (f": {info['message']}" if info.get("message") else "")]
+    lines += [f"  {key}: {info[key]}" for key in ("steps", "particles", "wall_time_s") if key in info]
+    if result.metrics:
+        last = result.metrics[-1]
+        lines.append(f"  frames: {len(result.metrics)}, last at t = {last['time']:.6g}")
+        lines += [f"  {key}: {value:.6g}" for key, value in last.items() if key != "time"]
+        lines.append(f"  written: {result.run_dir / METRICS_NAME}, {result.run_dir / FIRST_LAST_NAME}")
+    return lines

@@ -1,0 +1,49 @@
+"""Write a run's ParaView states (<run>/inspect.pvsm and the Python state <run>/inspect.py) with
+paraview/make_state.py under pvpython."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterable, Sequence
+
+from .view import PARAVIEW_DIR, run_paraview, written_files
+
+VIEW_KINDS = ("interfaces", "free_surfaces", "diagnostics")
+
+
+def views_for_scene(material_ids: Iterable[int], atmosphere_ids: Iterable[int] = (), dimension: int = 2) -> list[str]:
+    """The views a scene needs (as paraview/make_state.py chooses without --views): free_surfaces when it has an
+    atmosphere, interfaces when two or more other materials meet, diagnostics always; 1D runs: diagnostics."""
+    atmosphere = set(atmosphere_ids)
+    views = []
+    if dimension >= 2 and len(set(material_ids) - atmosphere) >= 2:
+        views.append("interfaces")
+    if dimension >= 2 and atmosphere:
+        views.append("free_surfaces")
+    return views + ["diagnostics"]
+
+
+def write_states(run_dir: Path, views: Sequence[str] | None = None, atmosphere_ids: Iterable[int] = (),
+                 interface_material: int | None = None, xvfb: bool = True, timeout_s: float = 300.0) -> list[Path]:
+    """Build one layout per view kind for the run in run_dir and save <run_dir>/inspect.pvsm and inspect.py.
+
+    views: some of VIEW_KINDS; None lets the run choose: free_surfaces when atmosphere_ids are given,
+    interfaces when two or more other materials are present (2D/3D), diagnostics always.
+    atmosphere_ids: material ids the free_surfaces view hides (threshold on material_id).
+    interface_material: the material whose fraction the interfaces view contours at 0.5 (default: the material
+    with the fewest particles). Raises ValueError for unknown views, view.ParaViewError when ParaView fails.
+    Returns the state files written.
+    """
+    arguments = [str(Path(run_dir).resolve())]
+    if views is not None:
+        unknown = [view for view in views if view not in VIEW_KINDS]
+        if unknown or not views:
+            raise ValueError(f"views {list(views)}: expected one or more of {list(VIEW_KINDS)}")
+        arguments += ["--views", ",".join(views)]
+    atmosphere = sorted(set(atmosphere_ids))
+    if atmosphere:  # never an empty argument: pvpython 5.11 crashes decoding one
+        arguments += ["--atmosphere-ids", ",".join(str(material) for material in atmosphere)]
+    if interface_material is not None:
+        arguments += ["--interface-material", str(interface_material)]
+    result = run_paraview("pvpython", PARAVIEW_DIR / "make_state.py", arguments, xvfb=xvfb, timeout_s=timeout_s)
+    return written_files(result)

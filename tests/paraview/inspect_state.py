@@ -1,0 +1,77 @@
+"""pvbatch script for the state tests: load a state (.pvsm with a data directory, or a Python state .py), report
+its pipeline as JSON and render each of its views at the last frame.
+
+    pvbatch tests/paraview/inspect_state.py STATE DATA_DIR OUT_DIR
+
+Writes OUT_DIR/pipeline.json: sources (name, XML name, data files, SPH interpolator arrays), the animation and
+time-keeper times, the categorical colours of material_id, and the view images OUT_DIR/view_<n>.png.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import runpy
+import sys
+from pathlib import Path
+
+from paraview import simple
+
+SPH_PROPERTIES = ("DensityArray", "MassArray", "ComputeShepardSum")
+THRESHOLD_PROPERTIES = ("LowerThreshold", "UpperThreshold")
+
+
+def load(state: Path, data_dir: Path) -> None:
+    if state.suffix == ".py":
+        runpy.run_path(str(state), run_name="__main__")  # sets __file__, as the GUI does for a Python state
+    else:
+        simple.LoadState(str(state), data_directory=str(data_dir), restrict_to_data_directory=True)
+
+
+def describe_source(name: str, source) -> dict:
+    entry = {"name": name, "xml_name": source.GetXMLName(), "files": []}
+    for property_name in ("FileName", "FileNames"):
+        if source.GetProperty(property_name) is not None:
+            value = source.GetPropertyValue(property_name)
+            entry["files"] += [value] if isinstance(value, str) else [str(item) for item in value]
+    for property_name in SPH_PROPERTIES + THRESHOLD_PROPERTIES:
+        if source.GetProperty(property_name) is not None:
+            entry[property_name] = source.GetPropertyValue(property_name)
+    if source.GetProperty("Kernel") is not None:
+        entry["kernel"] = source.Kernel.GetXMLName()
+    return entry
+
+
+def main() -> int:
+    state, data_dir, out_dir = (Path(argument).resolve() for argument in sys.argv[1:4])
+    out_dir.mkdir(parents=True, exist_ok=True)
+    load(state, data_dir)
+    scene = simple.GetAnimationScene()
+    keeper_times = list(simple.GetTimeKeeper().TimestepValues or [])
+    if keeper_times:
+        scene.AnimationTime = keeper_times[-1]
+    views = []
+    for index, ((name, _), view) in enumerate(sorted(simple.servermanager.ProxyManager()
+                                                     .GetProxiesInGroup("views").items())):
+        png = out_dir / f"view_{index}.png"
+        simple.SaveScreenshot(str(png), view, ImageResolution=list(view.ViewSize), TransparentBackground=0)
+        views.append({"name": name, "xml_name": view.GetXMLName(), "png": str(png)})
+    material_lut = simple.GetColorTransferFunction("material_id")
+    report = {
+        "sources": [describe_source(name, source) for (name, _), source in sorted(simple.GetSources().items())],
+        "timekeeper_times": keeper_times,
+        "animation_play_mode": scene.PlayMode,
+        "views": views,
+        "layouts": sorted(name for name, _ in simple.GetLayouts()),
+        "material_annotations": [str(item) for item in material_lut.Annotations],
+        "material_colours": [float(item) for item in material_lut.IndexedColors],
+    }
+    (out_dir / "pipeline.json").write_text(json.dumps(report, indent=2, default=list))  # list properties
+    print(f"wrote: {out_dir / 'pipeline.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    status = main()
+    sys.stdout.flush()
+    os._exit(status)  # sys.exit() with a view alive ends in an X error and status 1 (paraview/spsph_views)

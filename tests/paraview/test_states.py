@@ -1,0 +1,155 @@
+"""The per-run ParaView states in real ParaView, for a synthetic interface run and a free-surface run.
+
+For each scene: spsph.states.write_states builds inspect.pvsm and inspect.py (pvpython), spsph.view.render_views
+renders every layout (pvbatch), then the run folder is moved (copied, the original deleted) and both states are
+loaded from the moved copy (inspect_state.py, pvbatch) to check the pipeline, the times and the pictures.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+from types import SimpleNamespace
+
+import pytest
+
+from conftest import (REPO_ROOT, TESTS_DIR, colour_fraction, make_synthetic_run, non_background_fraction,
+                      run_paraview)
+from spsph import states, view
+
+EXPECTED = {
+    "interface": SimpleNamespace(  # views=None: the run chooses (two materials: interfaces)
+        views=None, layouts=["diagnostics", "interfaces"], atmosphere_ids=(),
+        filters={"PVDReader", "Calculator", "SPHPlaneInterpolator", "Contour", "TimeToTextConvertor", "CSVReader"}),
+    "free_surface": SimpleNamespace(
+        views=["free_surfaces", "diagnostics"], layouts=["diagnostics", "free_surfaces"], atmosphere_ids=(1,),
+        filters={"PVDReader", "Threshold", "SPHPlaneInterpolator", "Contour", "Glyph", "TimeToTextConvertor",
+                 "CSVReader"}),
+}
+FRAME_TIMES = [0.0, 0.5, 1.0]  # make_synthetic_run.FRAME_TIMES, the .pvd timesteps
+# Render views: with its data missing a view still draws its caption, time and legend, measured at 2 % of the
+# pixels; with data the particles or the plane cover 43-64 % (measured). 15 % separates the two with margin.
+MIN_RENDER_FRACTION = 0.15
+# Charts: axes and titles are drawn without data too (5 % of the pixels), so count the series' colours instead:
+# a 2-pixel line across the ~400-pixel plot area is >= 0.4 % of a 500 x 360 chart; a blank chart has none.
+MIN_SERIES_FRACTION = 0.001
+SERIES_COLOURS = [[0.122, 0.467, 0.706], [1.000, 0.498, 0.055], [0.173, 0.627, 0.173]]  # diagnostics.py's
+# Each material's flat colour: the inner square is ~9 % and the ambient ~26 % of the material view (measured);
+# 2 % is far below both and far above the few pixels an edge blend can give a third colour.
+MIN_MATERIAL_FRACTION = 0.02
+
+
+@pytest.fixture(scope="module")
+def run(scene: str, tmp_path_factory) -> SimpleNamespace:
+    """Build and render the states of a synthetic run, move the run folder, inspect both states there."""
+    expected = EXPECTED[scene]
+    root = tmp_path_factory.mktemp(scene)
+    original = make_synthetic_run(scene, root / "runs" / scene / "ssph")
+    state_files = states.write_states(original, views=expected.views, atmosphere_ids=expected.atmosphere_ids,
+                                      xvfb=False)
+    layout_images = view.render_views(original, xvfb=False)
+    moved = root / "moved" / "ssph"
+    shutil.copytree(original, moved)
+    shutil.rmtree(original)  # the moved state must not find its data at the old absolute paths
+    layout_images = [moved / path.relative_to(original) for path in layout_images]
+    reports = {}
+    for state in ("inspect.pvsm", "inspect.py"):
+        out_dir = root / f"inspected_{state.replace('.', '_')}"
+        result = run_paraview("pvbatch", TESTS_DIR / "inspect_state.py", str(moved / state), str(moved), str(out_dir))
+        assert result.returncode == 0, f"inspect_state.py {state}:\n{result.stdout}\n{result.stderr}"
+        reports[state] = json.loads((out_dir / "pipeline.json").read_text())
+    return SimpleNamespace(scene=scene, expected=expected, root=root, moved=moved, state_files=state_files,
+                           layout_images=layout_images, reports=reports)
+
+
+def is_chart(view_report: dict) -> bool:
+    return view_report["xml_name"] == "XYChartView"
+
+
+def assert_view_not_blank(view_report: dict) -> None:
+    png = Path(view_report["png"])
+    if is_chart(view_report):
+        series = sum(colour_fraction(png, colour) for colour in SERIES_COLOURS)
+        assert series > MIN_SERIES_FRACTION, f"{view_report['name']}: no data series drawn ({png})"
+    else:
+        fraction = non_background_fraction(png)
+        assert fraction > MIN_RENDER_FRACTION, f"{view_report['name']}: blank ({fraction:.1%} drawn, {png})"
+
+
+def test_states_written(run) -> None:
+    assert sorted(path.name for path in run.state_files) == ["inspect.pvsm", "inspect.py"]
+    assert all((run.moved / path.name).is_file() for path in run.state_files)
+
+
+def test_layout_images_not_blank(run) -> None:
+    """render_views wrote one PNG per view kind, each with data drawn."""
+    assert sorted(path.stem for path in run.layout_images) == run.expected.layouts
+    for png in run.layout_images:
+        kind = "XYChartView" if png.stem == "diagnostics" else "RenderView"  # the diagnostics layout is all charts
+        assert_view_not_blank({"name": png.stem, "xml_name": kind, "png": str(png)})
+
+
+@pytest.mark.parametrize("state", ["inspect.pvsm", "inspect.py"])
+def test_views_not_blank_from_moved_copy(run, state: str) -> None:
+    report = run.reports[state]
+    assert report["views"], f"{state}: no views"
+    for view_report in report["views"]:
+        assert_view_not_blank(view_report)
+
+
+@pytest.mark.parametrize("state", ["inspect.pvsm", "inspect.py"])
+def test_data_read_from_moved_copy(run, state: str) -> None:
+    files = [Path(name) for source in run.reports[state]["sources"] for name in source["files"]]
+    assert sorted(path.name for path in files) == ["diagnostics.csv", "particles.pvd"]
+    assert all(path.parent == run.moved.resolve() for path in files), files
+
+
+def test_expected_filters(run) -> None:
+    sources = run.reports["inspect.pvsm"]["sources"]
+    assert run.expected.filters <= {source["xml_name"] for source in sources}
+    for source in sources:
+        if source["xml_name"] == "SPHPlaneInterpolator":
+            assert (source["DensityArray"], source["MassArray"]) == (["density"], ["mass"]), source
+            assert source["kernel"] == "SPHCubicKernel"  # the synthetic run.json says cubic_spline
+    assert sorted(run.reports["inspect.pvsm"]["layouts"]) == run.expected.layouts
+
+
+@pytest.mark.parametrize("state", ["inspect.pvsm", "inspect.py"])
+def test_animation_times_are_physical_times(run, state: str) -> None:
+    report = run.reports[state]
+    assert report["timekeeper_times"] == FRAME_TIMES  # exact: the .pvd's decimal times parse to the same doubles
+    assert report["animation_play_mode"] in ("Snap To TimeSteps", ["Snap To TimeSteps"])
+
+
+def test_interface_view_shows_both_materials(run) -> None:
+    if run.scene != "interface":
+        pytest.skip("interface scene only")
+    report = run.reports["inspect.pvsm"]
+    material_view = next(item for item in report["views"] if item["name"] == "interfaces: material")
+    colours = report["material_colours"]
+    assert len(report["material_annotations"]) == 4, report["material_annotations"]  # (value, label) per material
+    for index, _ in enumerate(report["material_annotations"][::2]):
+        colour = colours[3 * index:3 * index + 3]
+        fraction = colour_fraction(Path(material_view["png"]), colour)
+        assert fraction > MIN_MATERIAL_FRACTION, f"material colour {colour}: {fraction:.1%} of the view"
+
+
+def test_free_surface_view_hides_atmosphere(run) -> None:
+    if run.scene != "free_surface":
+        pytest.skip("free-surface scene only")
+    thresholds = [source for source in run.reports["inspect.pvsm"]["sources"] if source["xml_name"] == "Threshold"]
+    assert thresholds
+    for atmosphere in run.expected.atmosphere_ids:
+        assert all(not source["LowerThreshold"] <= atmosphere <= source["UpperThreshold"] for source in thresholds)
+
+
+def test_missing_data_is_refused(run, tmp_path: Path) -> None:
+    """A state whose data are not in the data directory renders blank with exit 0 in plain ParaView:
+    render_state.py must refuse it instead (exit 3). One scene is enough: the check does not depend on it."""
+    if run.scene != "interface":
+        pytest.skip("checked on the interface scene")
+    result = run_paraview("pvbatch", REPO_ROOT / "paraview" / "render_state.py", str(run.moved / "inspect.pvsm"),
+                          str(tmp_path / "views"), "--data-directory", str(tmp_path))
+    assert result.returncode == 3, result.stdout + result.stderr
+    assert "not found" in result.stderr
