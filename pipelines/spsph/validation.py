@@ -3,12 +3,14 @@ reproduction of the seed's test and REFERENCES.md's Sod convergence):
 
 (a) square_table: the hydrostatic square at 128^2 to t = 8, every method, cubic spline and Wendland C4
     (both at the scene's eta = 1.2348, SWIFT's convention), metrics at t = 4 and 8;
-(b) the same at 64^2 with a bulk velocity (142.3, -31.4), scored after removing the drift, to t = 1
-    only (at that speed the CFL step is ~75x smaller), beside the resting run at t = 1;
+(b) the same at 64^2 with a bulk velocity (142.3, -31.4), scored after removing the drift, to t = 4,
+    beside the resting run;
 (c) the exact lattice beside the seeded one, at 64^2;
 (d) alpha_sweep: SPSPH's alpha_D for the summed and the integrated variant, 64^2 to t = 4;
 (e) sod_convergence: L1(rho) at t = 0.2 over n_left = 100 ... 800 and the fitted order, every method.
-Every run goes through one queue, two single-threaded solver processes at a time.
+Square and sweep runs write frames every plan.frame_interval (where the tables read them), not at the
+scene's cadence. Every run goes
+through one queue, two single-threaded solver processes at a time.
 """
 
 from __future__ import annotations
@@ -57,13 +59,14 @@ class ValidationPlan:
     sweep_end_time: float
     sweep: tuple[tuple[str, tuple[float, ...]], ...]  # (spsph_variant, alpha_D values)
     sod_resolutions: tuple[int, ...]  # (e): n_left
+    frame_interval: float  # frames of (a)-(d): only at the times the tables read
 
 
-FULL = ValidationPlan("full", 128, 8.0, (4.0, 8.0), ("cubic_spline", "wendland_c4"), 64, 1.0, 64, 4.0,
+FULL = ValidationPlan("full", 128, 8.0, (4.0, 8.0), ("cubic_spline", "wendland_c4"), 64, 4.0, 64, 4.0,
                       (("summed", (0.0, 0.01, 0.03, 0.1, 0.3, 1.0)), ("integrated", (0.0, 0.1, 1.0))),
-                      (100, 200, 400, 800))
+                      (100, 200, 400, 800), 1.0)
 QUICK = ValidationPlan("quick", 32, 0.4, (0.2, 0.4), ("cubic_spline", "wendland_c4"), 16, 0.1, 16, 0.2,
-                       (("summed", (0.0, 0.1)), ("integrated", (0.1,))), (50, 100))
+                       (("summed", (0.0, 0.1)), ("integrated", (0.1,))), (50, 100), 0.1)
 
 
 @dataclass
@@ -133,7 +136,7 @@ def _square_cases(plan: ValidationPlan, methods: list[str], out: Path) -> list[C
         for method in methods:
             labels = {"case": "seeded", "n": plan.square_resolution, "method": method, "kernel": kernel}
             options = runs.SceneOptions(n=plan.square_resolution, method=method, kernel=kernel,
-                                        end_time=plan.square_end_time)
+                                        end_time=plan.square_end_time, output_interval=plan.frame_interval)
             cases.append(_prepare(Case("square", labels, plan.square_times), SQUARE_SCENE, options,
                                   folder / f"seeded_{plan.square_resolution}_{method}_{kernel}"))
     n = plan.comparison_resolution
@@ -141,7 +144,7 @@ def _square_cases(plan: ValidationPlan, methods: list[str], out: Path) -> list[C
         for method in methods:
             labels = {"case": lattice, "n": n, "method": method, "kernel": "cubic_spline"}
             options = runs.SceneOptions(n=n, method=method, kernel="cubic_spline", end_time=plan.square_end_time,
-                                        jitter=jitter)
+                                        jitter=jitter, output_interval=plan.frame_interval)
             times = (plan.moving_end_time, *plan.square_times) if jitter is None else plan.square_times
             cases.append(_prepare(Case("square", labels, times), SQUARE_SCENE, options,
                                   folder / f"{'seeded' if jitter is None else 'exact'}_{n}_{method}_cubic_spline"))
@@ -149,7 +152,7 @@ def _square_cases(plan: ValidationPlan, methods: list[str], out: Path) -> list[C
     for method in methods:
         labels = {"case": MOVING_CASE, "n": n, "method": method, "kernel": "cubic_spline"}
         options = runs.SceneOptions(n=n, method=method, kernel="cubic_spline", end_time=plan.moving_end_time,
-                                    overrides=moving)
+                                    output_interval=plan.frame_interval, overrides=moving)
         cases.append(_prepare(Case("square", labels, (plan.moving_end_time,)), SQUARE_SCENE, options,
                               folder / f"moving_{n}_{method}"))
     return cases
@@ -161,7 +164,7 @@ def _sweep_cases(plan: ValidationPlan, out: Path) -> list[Case]:
         for alpha in alphas:
             labels = {"variant": variant, "alpha_D": alpha, "n": plan.sweep_resolution}
             options = runs.SceneOptions(n=plan.sweep_resolution, method="spsph", end_time=plan.sweep_end_time,
-                                        overrides={"method.diffusion.alpha": alpha,
+                                        output_interval=plan.frame_interval, overrides={"method.diffusion.alpha": alpha,
                                                    "method.diffusion.variant": variant})
             cases.append(_prepare(Case("alpha_sweep", labels, (plan.sweep_end_time,)), SQUARE_SCENE, options,
                                   out / "alpha_sweep" / f"{variant}_alpha_{alpha:g}"))
@@ -205,10 +208,10 @@ def _write_square_table(plan: ValidationPlan, cases: list[Case], out: Path) -> l
     notes = (f"Validation set '{plan.name}'. Seeded: every particle displaced by up to 0.01 spacing (fixed seed, "
              f"the scene's); exact lattice: no displacement. Both kernels at eta = 1.2348 (~15 neighbours with "
              f"the cubic spline, ~23 with Wendland C4). Corner fill is divided by its value at t = 0.\n\n"
-             f"† moving: bulk velocity {BULK_VELOCITY} in every region, metrics after removing the drift; run "
-             f"at {n}^2 to t = {plan.moving_end_time:g} only (planned for a CFL step ~75x smaller at that "
-             f"speed; {_step_ratio_text(cases, n)}). Compare with the resting seeded {n}^2 rows at "
-             f"t = {plan.moving_end_time:g}.\n\n" + SWIFT_REFERENCE)
+             f"† moving: bulk velocity {BULK_VELOCITY} in every region, metrics after removing the drift, at "
+             f"{n}^2 to t = {plan.moving_end_time:g}. The signal velocity depends only on relative velocities, "
+             f"so the time step does not shrink with the bulk speed ({_step_ratio_text(cases, n)}). Compare "
+             f"with the resting seeded {n}^2 rows at t = {plan.moving_end_time:g}.\n\n" + SWIFT_REFERENCE)
     return _write_tables(out, "square_table", rows, columns, "Hydrostatic square: metrics", notes)
 
 

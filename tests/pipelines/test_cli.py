@@ -155,7 +155,7 @@ def test_validate_quick_writes_every_table(tmp_path, fake_solver, capsys):
     assert all(float(row["fraction_inside"]) == 1.0 and float(row["corner_fill"]) == 1.0 for row in moving)
     seeded = [row for row in square if row["case"] == "seeded" and int(row["n"]) == plan.square_resolution]
     assert len(seeded) == len(methods) * len(plan.kernels) * len(plan.square_times)
-    assert "†" in (out / "square_table.md").read_text() and "75x smaller" in (out / "square_table.md").read_text()
+    assert "†" in (out / "square_table.md").read_text() and "does not shrink" in (out / "square_table.md").read_text()
     sweep = read_csv(out / "alpha_sweep.csv")
     assert [(row["variant"], float(row["alpha_D"])) for row in sweep] == \
         [(variant, alpha) for variant, alphas in plan.sweep for alpha in alphas]
