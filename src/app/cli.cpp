@@ -3,6 +3,7 @@
 #include <charconv>
 #include <iostream>
 #include <sstream>
+#include <type_traits>
 
 #include "app/dispatch.hpp"
 #include "core/errors.hpp"
@@ -23,22 +24,15 @@ std::string option_name(std::string_view parameter) {
   return name;
 }
 
-double parse_double(const std::string& option, const std::string& text) {
-  double value = 0.0;
+/// The whole of `text` as a T (double or int); anything else is an InputError naming the option.
+template <class T>
+T parse_number(const std::string& option, const std::string& text) {
+  T value{};
   const auto* end = text.data() + text.size();
   const auto result = std::from_chars(text.data(), end, value);
   if (result.ec != std::errc() || result.ptr != end) {
-    throw InputError("option --" + option + ": expected a number, got '" + text + "'");
-  }
-  return value;
-}
-
-int parse_int(const std::string& option, const std::string& text) {
-  int value = 0;
-  const auto* end = text.data() + text.size();
-  const auto result = std::from_chars(text.data(), end, value);
-  if (result.ec != std::errc() || result.ptr != end) {
-    throw InputError("option --" + option + ": expected an integer, got '" + text + "'");
+    throw InputError("option --" + option + ": expected " + (std::is_integral_v<T> ? "an integer" : "a number") +
+                     ", got '" + text + "'");
   }
   return value;
 }
@@ -71,7 +65,7 @@ CommandLine parse_command_line(const std::vector<std::string>& arguments) {
     } else if (arg == "--output") {
       cl.output_directory = value_of(k, arg);
     } else if (arg == "--gamma") {
-      cl.gamma = parse_double("gamma", value_of(k, arg));
+      cl.gamma = parse_number<double>("gamma", value_of(k, arg));
     } else if (arg.rfind("--", 0) == 0) {
       const std::string name = arg.substr(2);
       bool known = false;
@@ -103,9 +97,9 @@ void apply_overrides(RunConfig& config, const std::map<std::string, std::string>
     if constexpr (std::is_same_v<T, std::string>) {
       value = it->second;
     } else if constexpr (std::is_same_v<T, int>) {
-      value = parse_int(option, it->second);
+      value = parse_number<int>(option, it->second);
     } else {
-      value = parse_double(option, it->second);
+      value = parse_number<double>(option, it->second);
     }
   });
 }

@@ -22,37 +22,46 @@ ParticleSet<2> square_test(int n) {
   return p;
 }
 
+/// The square test with converged h, sorted by cell, ready for timed passes.
+template <class Method>
+struct SquareFixture {
+  explicit SquareFixture(const benchmark::State& state)
+      : particles(square_test(static_cast<int>(state.range(0)))), hydro(particles, box, config) {
+    omp_set_num_threads(static_cast<int>(state.range(1)));
+    hydro.compute_density();
+    hydro.sort_particles();
+    hydro.compute_density();
+  }
+  /// Pairs within the support of h_i (with or without the particle itself).
+  [[nodiscard]] double pairs(bool with_self) const {
+    double sum = 0.0;
+    for (auto c : particles.neighbour_count) sum += with_self ? c : c - 1;
+    return sum;
+  }
+  ParticleSet<2> particles;
+  Box<2> box = testing_support::periodic_unit_box<2>();
+  RunConfig config;
+  Hydro<Method, 2, CubicSpline> hydro;
+};
+
 template <class Method>
 void density_loop(benchmark::State& state) {
-  omp_set_num_threads(static_cast<int>(state.range(1)));
-  auto p = square_test(static_cast<int>(state.range(0)));
-  const auto box = testing_support::periodic_unit_box<2>();
-  RunConfig config;
-  Hydro<Method, 2, CubicSpline> hydro(p, box, config);
-  hydro.compute_density();
-  hydro.sort_particles();
+  SquareFixture<Method> fixture(state);
   double pairs = 0.0;
   for (auto _ : state) {
-    hydro.compute_density();
-    for (auto c : p.neighbour_count) pairs += c;
+    fixture.hydro.compute_density();
+    pairs += fixture.pairs(true);
   }
   state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
 }
 
 template <class Method>
 void force_loop(benchmark::State& state) {
-  omp_set_num_threads(static_cast<int>(state.range(1)));
-  auto p = square_test(static_cast<int>(state.range(0)));
-  const auto box = testing_support::periodic_unit_box<2>();
-  RunConfig config;
-  Hydro<Method, 2, CubicSpline> hydro(p, box, config);
-  hydro.compute_density();
-  hydro.sort_particles();
-  hydro.compute_density();
+  SquareFixture<Method> fixture(state);
   double pairs = 0.0;
   for (auto _ : state) {
-    hydro.compute_forces();
-    for (auto c : p.neighbour_count) pairs += c - 1;
+    fixture.hydro.compute_forces();
+    pairs += fixture.pairs(false);
   }
   state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
 }
