@@ -19,7 +19,7 @@ function(spsph_add_paraview_test name test_file)
                    ${CMAKE_CURRENT_SOURCE_DIR}/${test_file} ${ARGN}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(${name} PROPERTIES LABELS paraview RESOURCE_LOCK paraview TIMEOUT 300
-                       ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+                       ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;SPSPH_SOLVER=$<TARGET_FILE:spsph-solver>")
 endfunction()
 
 spsph_add_paraview_test(paraview.smoke test_smoke.py)
@@ -29,7 +29,7 @@ add_test(NAME paraview.retry
                  ${CMAKE_CURRENT_SOURCE_DIR}/test_view_retry.py
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(paraview.retry PROPERTIES LABELS paraview ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
-foreach(scene interface free_surface)
+foreach(scene interface free_surface solver_interface solver_free_surface)
   spsph_add_paraview_test(paraview.states.${scene} test_states.py --scene ${scene})
 endforeach()
 

@@ -4,6 +4,7 @@ inherit its display and are not wrapped in xvfb-run again."""
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -20,7 +21,12 @@ from spsph.view import ABORTED  # noqa: E402
 # White background; a pixel is background when every channel is >= 250/255 (anti-aliased edges of the white
 # views stay above that, every colour map and the black text are well below it).
 BACKGROUND_LEVEL = 250.0 / 255.0
-SCENES = ("interface", "free_surface")
+# Synthetic runs (analytic fields written like the solver's output) and real solver runs of tiny scenes.
+SCENES = ("interface", "free_surface", "solver_interface", "solver_free_surface")
+SOLVER_SCENES = {  # scene -> (scene file or shipped name, spsph run arguments)
+    "solver_interface": ("hydrostatic_square", ["--n", "16", "--end-time", "0.02", "--output-interval", "0.01"]),
+    "solver_free_surface": (str(Path(__file__).resolve().parent / "gas_disc_in_thin_atmosphere.toml"), []),
+}
 
 
 def pytest_addoption(parser) -> None:
@@ -36,6 +42,19 @@ def pytest_generate_tests(metafunc) -> None:
 def make_synthetic_run(scene: str, run_dir: Path) -> Path:
     """A run folder laid out like the solver's output (tests/paraview/make_synthetic_run.py)."""
     subprocess.run([sys.executable, str(TESTS_DIR / "make_synthetic_run.py"), scene, str(run_dir)], check=True)
+    return run_dir
+
+
+def make_run(scene: str, run_dir: Path) -> Path:
+    """A synthetic run, or a real run of the solver (SPSPH_SOLVER) through `spsph run` for the solver_ scenes."""
+    if scene not in SOLVER_SCENES:
+        return make_synthetic_run(scene, run_dir)
+    name, arguments = SOLVER_SCENES[scene]
+    root = run_dir.parent / "solver_runs"
+    subprocess.run([sys.executable, str(REPO_ROOT / "pipelines" / "bin" / "spsph"), "run", name, "--method", "spsph",
+                    "--output-root", str(root), "--no-states", *arguments], check=True)
+    (produced,) = [path.parent for path in root.glob("*/spsph/particles.pvd")]
+    shutil.copytree(produced, run_dir)
     return run_dir
 
 

@@ -1,4 +1,5 @@
-"""The per-run ParaView states in real ParaView, for a synthetic interface run and a free-surface run.
+"""The per-run ParaView states in real ParaView, for an interface run and a free-surface run, each both
+synthetic (analytic fields) and from the real solver (tiny scenes run with `spsph run`).
 
 For each scene: spsph.states.write_states builds inspect.pvsm and inspect.py (pvpython), spsph.view.render_views
 renders every layout (pvbatch), then the run folder is moved (copied, the original deleted) and both states are
@@ -14,9 +15,8 @@ from types import SimpleNamespace
 
 import pytest
 
-from conftest import (REPO_ROOT, TESTS_DIR, colour_fraction, make_synthetic_run, non_background_fraction,
-                      run_paraview)
-from spsph import states, view
+from conftest import REPO_ROOT, TESTS_DIR, colour_fraction, make_run, non_background_fraction, run_paraview
+from spsph import frames, states, view
 
 EXPECTED = {
     "interface": SimpleNamespace(  # views=None: the run chooses (two materials: interfaces)
@@ -27,7 +27,8 @@ EXPECTED = {
         filters={"PVDReader", "Threshold", "SPHPlaneInterpolator", "Contour", "Glyph", "TimeToTextConvertor",
                  "CSVReader"}),
 }
-FRAME_TIMES = [0.0, 0.5, 1.0]  # make_synthetic_run.FRAME_TIMES, the .pvd timesteps
+EXPECTED["solver_interface"] = EXPECTED["interface"]
+EXPECTED["solver_free_surface"] = EXPECTED["free_surface"]
 # Render views: with its data missing a view still draws its caption, time and legend, measured at 2 % of the
 # pixels; with data the particles or the plane cover 43-64 % (measured). 15 % separates the two with margin.
 MIN_RENDER_FRACTION = 0.15
@@ -45,7 +46,8 @@ def run(scene: str, tmp_path_factory) -> SimpleNamespace:
     """Build and render the states of a synthetic run, move the run folder, inspect both states there."""
     expected = EXPECTED[scene]
     root = tmp_path_factory.mktemp(scene)
-    original = make_synthetic_run(scene, root / "runs" / scene / "ssph")
+    original = make_run(scene, root / "runs" / scene / "ssph")
+    frame_times = [entry.time for entry in frames.read_pvd(original)]  # the physical times the .pvd lists
     state_files = states.write_states(original, views=expected.views, atmosphere_ids=expected.atmosphere_ids,
                                       xvfb=False)
     layout_images = view.render_views(original, xvfb=False)
@@ -60,7 +62,7 @@ def run(scene: str, tmp_path_factory) -> SimpleNamespace:
         assert result.returncode == 0, f"inspect_state.py {state}:\n{result.stdout}\n{result.stderr}"
         reports[state] = json.loads((out_dir / "pipeline.json").read_text())
     return SimpleNamespace(scene=scene, expected=expected, root=root, moved=moved, state_files=state_files,
-                           layout_images=layout_images, reports=reports)
+                           layout_images=layout_images, reports=reports, frame_times=frame_times)
 
 
 def is_chart(view_report: dict) -> bool:
@@ -111,20 +113,21 @@ def test_expected_filters(run) -> None:
     for source in sources:
         if source["xml_name"] == "SPHPlaneInterpolator":
             assert (source["DensityArray"], source["MassArray"]) == (["density"], ["mass"]), source
-            assert source["kernel"] == "SPHCubicKernel"  # the synthetic run.json says cubic_spline
+            assert source["kernel"] == "SPHCubicKernel"  # every run here uses cubic_spline (run.json)
     assert sorted(run.reports["inspect.pvsm"]["layouts"]) == run.expected.layouts
 
 
 @pytest.mark.parametrize("state", ["inspect.pvsm", "inspect.py"])
 def test_animation_times_are_physical_times(run, state: str) -> None:
     report = run.reports[state]
-    assert report["timekeeper_times"] == FRAME_TIMES  # exact: the .pvd's decimal times parse to the same doubles
+    assert report["timekeeper_times"] == run.frame_times  # exact: the .pvd's decimal times parse to the same doubles
+    assert len(run.frame_times) >= 3
     assert report["animation_play_mode"] in ("Snap To TimeSteps", ["Snap To TimeSteps"])
 
 
 def test_interface_view_shows_both_materials(run) -> None:
-    if run.scene != "interface":
-        pytest.skip("interface scene only")
+    if run.expected is not EXPECTED["interface"]:
+        pytest.skip("interface scenes only")
     report = run.reports["inspect.pvsm"]
     material_view = next(item for item in report["views"] if item["name"] == "interfaces: material")
     colours = report["material_colours"]
@@ -136,8 +139,8 @@ def test_interface_view_shows_both_materials(run) -> None:
 
 
 def test_free_surface_view_hides_atmosphere(run) -> None:
-    if run.scene != "free_surface":
-        pytest.skip("free-surface scene only")
+    if run.expected is not EXPECTED["free_surface"]:
+        pytest.skip("free-surface scenes only")
     thresholds = [source for source in run.reports["inspect.pvsm"]["sources"] if source["xml_name"] == "Threshold"]
     assert thresholds
     for atmosphere in run.expected.atmosphere_ids:
