@@ -145,7 +145,7 @@ def _square_cases(plan: ValidationPlan, methods: list[str], out: Path) -> list[C
             labels = {"case": lattice, "n": n, "method": method, "kernel": "cubic_spline"}
             options = runs.SceneOptions(n=n, method=method, kernel="cubic_spline", end_time=plan.square_end_time,
                                         jitter=jitter, output_interval=plan.frame_interval)
-            times = (plan.moving_end_time, *plan.square_times) if jitter is None else plan.square_times
+            times = tuple(sorted({plan.moving_end_time, *plan.square_times})) if jitter is None else plan.square_times
             cases.append(_prepare(Case("square", labels, times), SQUARE_SCENE, options,
                                   folder / f"{'seeded' if jitter is None else 'exact'}_{n}_{method}_cubic_spline"))
     moving = bulk_velocity_overrides(SQUARE_SCENE, BULK_VELOCITY)
