@@ -13,13 +13,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
-from vtkmodules.util import numpy_support
-from vtkmodules.vtkCommonCore import vtkPoints
-from vtkmodules.vtkCommonDataModel import VTK_VERTEX, vtkCellArray, vtkUnstructuredGrid
-from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "pipelines"))
+from vtu_frames import write_frame, write_pvd  # noqa: E402  (the tests' one writer of solver-like frames)
 
 FRAME_TIMES = (0.0, 0.5, 1.0)
 GAMMA = 5.0 / 3.0
@@ -94,47 +94,6 @@ def common_fields(x: np.ndarray, y: np.ndarray, velocity: np.ndarray, density: n
     }
 
 
-def write_vtu(path: Path, fields: dict[str, np.ndarray], time: float) -> None:
-    """VTK XML UnstructuredGrid: one VTK_VERTEX per particle, appended raw binary, zlib, UInt64 headers."""
-    points = vtkPoints()
-    points.SetData(numpy_support.numpy_to_vtk(fields["points"], deep=True))
-    count = fields["points"].shape[0]
-    cells = vtkCellArray()
-    connectivity = np.stack([np.ones(count, dtype=np.int64), np.arange(count, dtype=np.int64)], axis=1).ravel()
-    cells.SetCells(count, numpy_support.numpy_to_vtkIdTypeArray(connectivity, deep=True))
-    grid = vtkUnstructuredGrid()
-    grid.SetPoints(points)
-    grid.SetCells(VTK_VERTEX, cells)
-    for name, values in fields.items():
-        if name == "points":
-            continue
-        array = numpy_support.numpy_to_vtk(np.ascontiguousarray(values), deep=True)
-        array.SetName(name)
-        grid.GetPointData().AddArray(array)
-    time_value = numpy_support.numpy_to_vtk(np.array([time]), deep=True)
-    time_value.SetName("TimeValue")
-    grid.GetFieldData().AddArray(time_value)
-    writer = vtkXMLUnstructuredGridWriter()
-    writer.SetFileName(str(path))
-    writer.SetInputData(grid)
-    writer.SetDataModeToAppended()
-    writer.EncodeAppendedDataOff()
-    writer.SetCompressorTypeToZLib()
-    writer.SetHeaderTypeToUInt64()
-    if writer.Write() != 1:
-        raise RuntimeError(f"could not write {path}")
-
-
-def write_pvd(run_dir: Path, frame_times: tuple[float, ...]) -> None:
-    """particles.pvd: the VTK Collection with the physical time of each frame in `timestep`."""
-    entries = "\n".join(
-        f'    <DataSet timestep="{time!r}" group="" part="0" file="particles_{index:06d}.vtu"/>'
-        for index, time in enumerate(frame_times))
-    (run_dir / "particles.pvd").write_text(
-        '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">\n'
-        f"  <Collection>\n{entries}\n  </Collection>\n</VTKFile>\n")
-
-
 def diagnostics_row(fields: dict[str, np.ndarray], time: float, step: int, dt: float) -> list[float]:
     """One diagnostics.csv row in DIAGNOSTICS_COLUMNS order, from the frame's fields."""
     mass = fields["mass"]
@@ -150,8 +109,10 @@ def make_run(run_dir: Path, scene: str, resolution: int, material_ids: tuple[int
     build = interface_fields if scene == "interface" else free_surface_fields
     run_dir.mkdir(parents=True, exist_ok=True)
     for index, time in enumerate(FRAME_TIMES):
-        write_vtu(run_dir / f"particles_{index:06d}.vtu", build(time, resolution, *material_ids), time)
-    write_pvd(run_dir, FRAME_TIMES)
+        fields = build(time, resolution, *material_ids)
+        position = fields.pop("points")
+        write_frame(run_dir / f"particles_{index:06d}.vtu", position, fields, time)
+    write_pvd(run_dir, list(FRAME_TIMES))
     steps = 20
     dt = FRAME_TIMES[-1] / steps
     rows = [diagnostics_row(build(step * dt, resolution, *material_ids), step * dt, step, dt)
