@@ -145,13 +145,8 @@ class Simulation {
         for (std::size_t k = 0; k < n; ++k) {
           const double rho = p.density[k];
           const double pressure = hydro_.eos().pressure(p.material_id[k], rho, p.internal_energy[k]);
-          p.pseudo_mass[k] =
-              p.mass[k] *
-              std::max(
-                  pressure,
-                  1e-8 * rho *
-                      std::pow(hydro_.eos().sound_speed(p.material_id[k], rho, p.internal_energy[k]), 2)) /
-              rho;
+          const double sound_speed = hydro_.eos().sound_speed(p.material_id[k], rho, p.internal_energy[k]);
+          p.pseudo_mass[k] = p.mass[k] * std::max(pressure, Method::pressure_floor(rho, sound_speed)) / rho;
         }
       }
     }

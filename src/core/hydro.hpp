@@ -304,7 +304,7 @@ class Hydro {
     double sound_speed = eos_.sound_speed(material, rho, p_.internal_energy[k]);
     p_.pressure_clamped[k] = 0;
     if constexpr (requires { Method::clamps_pressure; }) {
-      const double floor = 1e-8 * rho * sound_speed * sound_speed;
+      const double floor = Method::pressure_floor(rho, sound_speed);
       if (!(pressure > floor)) {
         pressure = floor;
         p_.pressure_clamped[k] = 1;

@@ -30,12 +30,10 @@ double time_step(const ParticleSet<Dim>& p, const RunConfig& config) {
   return dt;
 }
 
-/// One KDK step of length dt (Springel 2005, MNRAS 364, 1105, eqs. 25-27, with predicted v and u for the
-/// forces):
-///   v_half = v + a dt/2;  x += v_half dt;  (forces at x with v_pred = v_half + a dt/2)  v = v_half + a_new
-///   dt/2,
-/// and likewise u, Z and (integrated variant) y. h is predicted with dh/dt = -(h/D) div v before the density
-/// pass.
+/// One KDK step of length dt (the Gadget-2 scheme, Springel 2005, MNRAS 364, 1105):
+///   v_half = v + a dt/2;  x += v_half dt;  forces at x with v_pred = v_half + a dt/2;
+///   v = v_half + a_new dt/2, and likewise u, Z and (integrated variant) y.
+/// h is predicted with dh/dt = -(h/D) div v before the density pass.
 template <class Method, int Dim, class Kernel>
 class Leapfrog {
  public:

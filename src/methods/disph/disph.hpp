@@ -31,8 +31,12 @@ struct Disph {
     return p.pseudo_mass[k];
   }
 
-  /// DISPH requires P > 0: a non-positive EoS pressure is clamped to `floor` and counted.
+  /// DISPH requires P > 0: a non-positive EoS pressure is clamped to this floor and counted.
   static constexpr bool clamps_pressure = true;
+  /// The floor: a tiny fraction of the bulk modulus, P_floor = 1e-8 rho c^2.
+  static double pressure_floor(double rho, double sound_speed) {
+    return 1e-8 * rho * sound_speed * sound_speed;
+  }
 
   template <int Dim>
   static void force_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
