@@ -133,17 +133,21 @@ class Hydro {
       cells_.build(box_, p_.position, cell_size);
       double needed = 0.0;
       Index failed = -1;
-#pragma omp parallel for schedule(dynamic, 64) reduction(max : needed)
-      for (Index i = 0; i < n; ++i) {
-        if (!pending[static_cast<std::size_t>(i)]) continue;
-        const double support_needed = density_particle(i, cell_size);
-        if (support_needed == 0.0) {
-          pending[static_cast<std::size_t>(i)] = 0;
-        } else if (support_needed < 0.0) {
+#pragma omp parallel reduction(max : needed)
+      {
+        std::vector<Candidate> candidates;
+#pragma omp for schedule(dynamic, 64)
+        for (Index i = 0; i < n; ++i) {
+          if (!pending[static_cast<std::size_t>(i)]) continue;
+          const double support_needed = density_particle(i, cell_size, candidates);
+          if (support_needed == 0.0) {
+            pending[static_cast<std::size_t>(i)] = 0;
+          } else if (support_needed < 0.0) {
 #pragma omp critical
-          failed = failed < 0 ? i : std::min(failed, i);
-        } else {
-          needed = std::max(needed, support_needed);
+            failed = failed < 0 ? i : std::min(failed, i);
+          } else {
+            needed = std::max(needed, support_needed);
+          }
         }
       }
       if (failed >= 0) {
@@ -164,31 +168,41 @@ class Hydro {
     const Index n = p_.size();
     const double support = max_support();
     if (support > cells_.cell_size()) cells_.build(box_, p_.position, support * 1.1);
-    const ForceView<Dim> view{p_, volume_weight_, parameters_};
+    factors_.resize(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const double y = p_.pseudo_density[k];
+      factors_[k] = {p_.pressure[k] / (y * y), 1.0 / volume_weight_[k], 1.0 / p_.mass[k],
+                     1.0 / Kernel::template support<Dim>(p_.smoothing_length[k])};
+    }
+    const ForceView<Dim> view{p_, volume_weight_, factors_, parameters_};
 #pragma omp parallel for schedule(dynamic, 64)
     for (Index i = 0; i < n; ++i) {
       const auto k = static_cast<std::size_t>(i);
-      const Vec<Dim> r_i = p_.position[k];
-      const double h_i = p_.smoothing_length[k];
-      const double support_i = Kernel::template support<Dim>(h_i);
+      const KernelScale scale_i =
+          Kernel::template scale_from_inverse_support<Dim>(factors_[k].inverse_support);
+      const double support_i = Kernel::template support<Dim>(p_.smoothing_length[k]);
+      const double support_i2 = support_i * support_i;
       ForceAcc<Dim> acc;
       acc.signal_velocity = 2.0 * p_.sound_speed[k];
-      cells_.for_each_candidate(r_i, [&](Index j) {
-        if (j == i) return;
-        const auto l = static_cast<std::size_t>(j);
-        const Vec<Dim> r_ij = box_.separation(r_i, p_.position[l]);
+      cells_.for_each_candidate_separation(p_.position[k], p_.position, [&](Index j, const Vec<Dim>& r_ij) {
         const double r2 = r_ij.squaredNorm();
-        const double h_j = p_.smoothing_length[l];
-        const double reach = std::max(support_i, Kernel::template support<Dim>(h_j));
-        if (r2 >= reach * reach || r2 == 0.0) return;
+        if (r2 == 0.0) return;  // the particle itself (or one at the same place: no direction)
+        // Pairs interact within the larger support: r < H_i or r < H_j (the second test only if needed).
+        const double inverse_support_j = factors_[static_cast<std::size_t>(j)].inverse_support;
+        if (r2 >= support_i2 && r2 * inverse_support_j * inverse_support_j >= 1.0) return;
         const double r = std::sqrt(r2);
+        const double inverse_r = 1.0 / r;
+        const KernelScale scale_j = Kernel::template scale_from_inverse_support<Dim>(inverse_support_j);
         PairGeom<Dim> g;
         g.i = i;
         g.j = j;
         g.r_ij = r_ij;
         g.r = r;
-        g.grad_w_i = (Kernel::template evaluate<Dim>(r, h_i).dw_dr / r) * r_ij;
-        g.grad_w_j = (Kernel::template evaluate<Dim>(r, h_j).dw_dr / r) * r_ij;
+        g.inverse_r = inverse_r;
+        g.grad_w_i = (Kernel::template evaluate<Dim>(r, scale_i).dw_dr * inverse_r) * r_ij;
+        g.grad_w_j = (Kernel::template evaluate<Dim>(r, scale_j).dw_dr * inverse_r) * r_ij;
         Method::force_pair(view, g, acc);
       });
       p_.acceleration[k] = acc.acceleration;
@@ -198,38 +212,6 @@ class Hydro {
       p_.signal_velocity[k] = acc.signal_velocity;
       p_.diffusion_coefficient[k] = acc.diffusion_coefficient;
     }
-  }
-
-  /// Sums of the density pass for particle i at smoothing length h (reads only positions, velocities, x).
-  [[nodiscard]] DensityAcc<Dim> density_sums(Index i, double h) const {
-    DensityAcc<Dim> s;
-    const auto k = static_cast<std::size_t>(i);
-    const Vec<Dim> r_i = p_.position[k];
-    const Vec<Dim> v_i = p_.velocity[k];
-    const double support = Kernel::template support<Dim>(h);
-    const double support2 = support * support;
-    cells_.for_each_candidate(r_i, [&](Index j) {
-      const auto l = static_cast<std::size_t>(j);
-      const Vec<Dim> r_ij = box_.separation(r_i, p_.position[l]);
-      const double r2 = r_ij.squaredNorm();
-      if (r2 >= support2) return;
-      const double r = std::sqrt(r2);
-      const KernelValue kv = Kernel::template evaluate<Dim>(r, h);
-      const double dw_dh = kv.template dw_dh<Dim>(r, h);
-      const double x_j = volume_weight_[l];
-      s.number_density += kv.w;
-      s.dn_dh += dw_dh;
-      s.weighted_density += x_j * kv.w;
-      s.dy_dh += x_j * dw_dh;
-      ++s.neighbours;
-      if (r > 0.0) {
-        const Vec<Dim> grad_w = (kv.dw_dr / r) * r_ij;
-        const Vec<Dim> v_ij = v_i - p_.velocity[l];
-        s.divergence_sum += x_j * v_ij.dot(grad_w);
-        s.curl_sum += x_j * cross<Dim>(v_ij, grad_w);
-      }
-    });
-    return s;
   }
 
   [[nodiscard]] const std::vector<double>& volume_weight() const { return volume_weight_; }
@@ -242,14 +224,65 @@ class Hydro {
   }
 
  private:
+  /// A candidate neighbour of the density pass: index and minimum-image separation r_i - r_j.
+  struct Candidate {
+    Index j;
+    Vec<Dim> r_ij;
+    double r2;
+  };
+
+  /// Fills `candidates` with every j within `radius` of particle i (the particle itself included).
+  void gather_candidates(Index i, double radius, std::vector<Candidate>& candidates) const {
+    candidates.clear();
+    const double radius2 = radius * radius;
+    cells_.for_each_candidate_separation(p_.position[static_cast<std::size_t>(i)], p_.position,
+                                         [&](Index j, const Vec<Dim>& r_ij) {
+                                           const double r2 = r_ij.squaredNorm();
+                                           if (r2 < radius2) candidates.push_back({j, r_ij, r2});
+                                         });
+  }
+
+  /// The density sums of particle i at smoothing length h over gathered candidates.
+  [[nodiscard]] DensityAcc<Dim> density_sums(Index i, double h,
+                                             const std::vector<Candidate>& candidates) const {
+    DensityAcc<Dim> s;
+    const Vec<Dim> v_i = p_.velocity[static_cast<std::size_t>(i)];
+    const KernelScale scale = Kernel::template scale<Dim>(h);
+    const double support = Kernel::template support<Dim>(h);
+    const double support2 = support * support;
+    const double inverse_h = 1.0 / h;
+    for (const Candidate& c : candidates) {
+      if (c.r2 >= support2) continue;
+      const auto l = static_cast<std::size_t>(c.j);
+      const double r = std::sqrt(c.r2);
+      const KernelValue kv = Kernel::template evaluate<Dim>(r, scale);
+      const double dw_dh = -(Dim * kv.w + r * kv.dw_dr) * inverse_h;  // KernelValue::dw_dh without a division
+      const double x_j = volume_weight_[l];
+      s.number_density += kv.w;
+      s.dn_dh += dw_dh;
+      s.weighted_density += x_j * kv.w;
+      s.dy_dh += x_j * dw_dh;
+      ++s.neighbours;
+      if (r > 0.0) {
+        const Vec<Dim> grad_w = (kv.dw_dr / r) * c.r_ij;
+        const Vec<Dim> v_ij = v_i - p_.velocity[l];
+        s.divergence_sum += x_j * v_ij.dot(grad_w);
+        s.curl_sum += x_j * cross<Dim>(v_ij, grad_w);
+      }
+    }
+    return s;
+  }
+
   /// Iterates h_i and, once converged, runs the end step. Returns 0 when done, the support radius it
-  /// needs when the neighbour grid is too coarse, or -1 when h left [h_min, h_max].
-  double density_particle(Index i, double cell_size) {
+  /// needs when the neighbour grid is too coarse, or -1 when h left [h_min, h_max]. The candidates
+  /// within the grid's reach are gathered once, so each iteration only re-evaluates the kernel.
+  double density_particle(Index i, double cell_size, std::vector<Candidate>& candidates) {
     const auto k = static_cast<std::size_t>(i);
     const double target = std::pow(config_.eta, Dim);
     double h = p_.smoothing_length[k];
     double h_low = 0.0;
     double h_high = std::numeric_limits<double>::infinity();
+    gather_candidates(i, cell_size, candidates);
     for (int iteration = 0; iteration < 100; ++iteration) {
       if (!(h >= h_min_ && h <= h_max_)) {
         p_.smoothing_length[k] = h;
@@ -260,7 +293,7 @@ class Hydro {
         p_.smoothing_length[k] = h;
         return support;
       }
-      const DensityAcc<Dim> s = density_sums(i, h);
+      const DensityAcc<Dim> s = density_sums(i, h, candidates);
       const double h_pow = std::pow(h, Dim);
       const double residual = s.number_density * h_pow - target;
       if (std::abs(residual) <= config_.h_tolerance * Dim * target) {
@@ -327,6 +360,7 @@ class Hydro {
   MethodParameters parameters_;
   CellList<Dim> cells_;
   std::vector<double> volume_weight_;
+  std::vector<ParticleFactors> factors_;  // per-particle factors of the force pass
   double h_min_ = 0.0;
   double h_max_ = 0.0;
 };

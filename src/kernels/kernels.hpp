@@ -10,19 +10,6 @@
 
 namespace spsph {
 
-namespace detail {
-template <int Dim>
-constexpr double inverse_power(double support) {
-  if constexpr (Dim == 1) {
-    return 1.0 / support;
-  } else if constexpr (Dim == 2) {
-    return 1.0 / (support * support);
-  } else {
-    return 1.0 / (support * support * support);
-  }
-}
-}  // namespace detail
-
 /// Value and radial derivative of a kernel at one separation.
 struct KernelValue {
   double w = 0.0;      // W(r, h)
@@ -34,6 +21,14 @@ struct KernelValue {
   }
 };
 
+/// The factors of W(r, h) = norm f(q) and dW/dr = norm_gradient f'(q), q = r inverse_support, that depend
+/// on h only: computed once per particle so that the pair loops multiply instead of divide.
+struct KernelScale {
+  double inverse_support = 0.0;  // 1 / H
+  double norm = 0.0;             // C_D / H^D
+  double norm_gradient = 0.0;    // C_D / H^(D+1)
+};
+
 /// CRTP base: evaluation from f(q), f'(q), C_D and gamma_K of the concrete kernel.
 template <class Derived>
 struct KernelBase {
@@ -42,17 +37,32 @@ struct KernelBase {
     return Derived::template gamma<Dim>() * h;
   }
 
-  /// W and dW/dr at distance r for smoothing length h; zero beyond the support.
+  /// The h-dependent factors from 1/H (so that a stored 1/H_j gives them without a division).
+  template <int Dim>
+  [[nodiscard]] static KernelScale scale_from_inverse_support(double inverse_support) {
+    double power = inverse_support;
+    for (int d = 1; d < Dim; ++d) power *= inverse_support;
+    const double norm = Derived::template normalisation<Dim>() * power;
+    return {inverse_support, norm, norm * inverse_support};
+  }
+
+  template <int Dim>
+  [[nodiscard]] static KernelScale scale(double h) {
+    return scale_from_inverse_support<Dim>(1.0 / support<Dim>(h));
+  }
+
+  /// W and dW/dr at distance r with the factors of one h; zero beyond the support. q = r / H comes from
+  /// a product with 1 / H here, so it may fall one rounding below 1 at r = H (where W ~ 1e-48 W(0)).
+  template <int Dim>
+  [[nodiscard]] static KernelValue evaluate(double r, const KernelScale& s) {
+    return at_q<Dim>(r * s.inverse_support, s);
+  }
+
+  /// W and dW/dr at distance r for smoothing length h; zero at and beyond the support (q = r / H exactly).
   template <int Dim>
   [[nodiscard]] static KernelValue evaluate(double r, double h) {
-    const double support_radius = Derived::template gamma<Dim>() * h;
-    const double q = r / support_radius;
-    if (q >= 1.0) return {};
-    const double norm = Derived::template normalisation<Dim>() * detail::inverse_power<Dim>(support_radius);
-    double f = 0.0;
-    double df = 0.0;
-    Derived::template shape<Dim>(q, f, df);
-    return {norm * f, norm * df / support_radius};
+    const KernelScale s = scale<Dim>(h);
+    return at_q<Dim>(r / support<Dim>(h), s);
   }
 
   template <int Dim>
@@ -64,6 +74,16 @@ struct KernelBase {
   template <int Dim>
   [[nodiscard]] static double self_value(double h) {
     return evaluate<Dim>(0.0, h).w;
+  }
+
+ private:
+  template <int Dim>
+  [[nodiscard]] static KernelValue at_q(double q, const KernelScale& s) {
+    if (q >= 1.0) return {};
+    double f = 0.0;
+    double df = 0.0;
+    Derived::template shape<Dim>(q, f, df);
+    return {s.norm * f, s.norm_gradient * df};
   }
 };
 

@@ -15,7 +15,8 @@ struct PairGeom {
   Index i = 0;
   Index j = 0;
   Vec<Dim> r_ij = Vec<Dim>::Zero();      // r_i - r_j (minimum image)
-  double r = 0.0;                        // |r_ij|
+  double r = 0.0;                        // |r_ij| > 0
+  double inverse_r = 0.0;                // 1 / |r_ij|
   Vec<Dim> grad_w_i = Vec<Dim>::Zero();  // grad_i W(r_ij, h_i)
   Vec<Dim> grad_w_j = Vec<Dim>::Zero();  // grad_i W(r_ij, h_j)
 };
@@ -30,11 +31,20 @@ struct MethodParameters {
   bool grad_h = true;
 };
 
-/// Read-only view of what the force pass needs: particles plus the volume weights x_i.
+/// Per-particle factors of the force pass, computed once per pass so that pairs multiply instead of divide.
+struct ParticleFactors {
+  double pressure_term = 0.0;          // P_i / y_i^2
+  double inverse_volume_weight = 0.0;  // 1 / x_i
+  double inverse_mass = 0.0;           // 1 / m_i
+  double inverse_support = 0.0;        // 1 / H_i
+};
+
+/// Read-only view of what the force pass needs: particles, the volume weights x_i and the factors.
 template <int Dim>
 struct ForceView {
   const ParticleSet<Dim>& particles;
   const std::vector<double>& volume_weight;  // x_i of dV_i = x_i / y_i
+  const std::vector<ParticleFactors>& factors;
   const MethodParameters& parameters;
 };
 

@@ -15,15 +15,25 @@ namespace spsph {
 template <int Dim>
 class CellList {
  public:
-  /// Buckets `positions` into cells no smaller than `min_cell_size`. Candidates of a particle are
-  /// the particles of its own and the adjacent cells: every neighbour within min_cell_size.
+  /// Each cell is at least 1 / cells_per_reach of the reach, so that the candidate stencil
+  /// (2 cells_per_reach + 1 cells per axis) covers less empty area than 3 cells of the full reach.
+  static constexpr Index cells_per_reach = 2;
+
+  /// Buckets `positions` into cells no smaller than min_cell_size / cells_per_reach. Candidates of a
+  /// particle are the particles of the cells within cells_per_reach of its own: every neighbour within
+  /// min_cell_size (the reach).
   void build(const Box<Dim>& box, const std::vector<Vec<Dim>>& positions, double min_cell_size) {
     box_ = box;
     cell_size_ = min_cell_size;
+    // At most ~8 cells per particle: a tiny reach in a large box would otherwise allocate a huge grid.
+    double width = min_cell_size / static_cast<double>(cells_per_reach);
+    const double max_cells = 8.0 * static_cast<double>(positions.size()) + 64.0;
+    double cells_at_width = 1.0;
+    for (int a = 0; a < Dim; ++a) cells_at_width *= std::max(1.0, std::floor(box.size[a] / width));
+    if (cells_at_width > max_cells) width *= std::pow(cells_at_width / max_cells, 1.0 / Dim);
     std::size_t total = 1;
     for (int a = 0; a < Dim; ++a) {
-      const double cells = std::floor(box.size[a] / min_cell_size);
-      cells_per_axis_[a] = static_cast<Index>(std::clamp(cells, 1.0, 1024.0));
+      cells_per_axis_[a] = static_cast<Index>(std::max(1.0, std::floor(box.size[a] / width)));
       inverse_width_[a] = static_cast<double>(cells_per_axis_[a]) / box.size[a];
       total *= static_cast<std::size_t>(cells_per_axis_[a]);
     }
@@ -58,44 +68,111 @@ class CellList {
   /// Calls f(j) for every candidate neighbour j of a particle at r (including the particle itself).
   template <class F>
   void for_each_candidate(const Vec<Dim>& r, F&& f) const {
-    const std::array<Index, Dim> home = cell_coordinates(r);
-    std::array<Index, Dim> c{};
-    visit_axis<0>(home, c, f);
+    for_each_candidate_range(r, [&](Index begin, Index end, const Vec<Dim>& /*image_shift*/) {
+      for (Index k = begin; k < end; ++k) f(particle_index_[static_cast<std::size_t>(k)]);
+    });
+  }
+
+  /// Calls f(j, r_ij) for every candidate j of particle position r_i, with r_ij = r_i - r_j the
+  /// minimum-image separation; the periodic image is chosen once per run of cells, not per pair.
+  template <class F>
+  void for_each_candidate_separation(const Vec<Dim>& r_i, const std::vector<Vec<Dim>>& positions,
+                                     F&& f) const {
+    if (shifts_are_images_) {
+      for_each_candidate_range(r_i, [&](Index begin, Index end, const Vec<Dim>& image_shift) {
+        for (Index k = begin; k < end; ++k) {
+          const Index j = particle_index_[static_cast<std::size_t>(k)];
+          f(j, Vec<Dim>((r_i - positions[static_cast<std::size_t>(j)]) + image_shift));
+        }
+      });
+    } else {
+      for_each_candidate_range(r_i, [&](Index begin, Index end, const Vec<Dim>& /*image_shift*/) {
+        for (Index k = begin; k < end; ++k) {
+          const Index j = particle_index_[static_cast<std::size_t>(k)];
+          f(j, box_.separation(r_i, positions[static_cast<std::size_t>(j)]));
+        }
+      });
+    }
   }
 
  private:
-  template <int Axis, class F>
-  void visit_axis(const std::array<Index, Dim>& home, std::array<Index, Dim>& c, F& f) const {
-    const auto& offsets = axis_offsets_[Axis];
-    for (std::size_t k = 0; k < offsets.size(); ++k) {
-      Index x = home[Axis] + offsets[k];
+  /// Calls g(begin, end, image_shift) for runs [begin, end) of sorted_order() that together hold the
+  /// candidates of a particle at r: the cells of the stencil, one run per row of cells along axis 0
+  /// (cells adjacent along axis 0 are adjacent in storage) and per periodic wrap. image_shift is what
+  /// the separation r_i - r_j gains from the wrap (+-L per wrapped axis).
+  template <class G>
+  void for_each_candidate_range(const Vec<Dim>& r, G&& g) const {
+    const std::array<Index, Dim> home = cell_coordinates(r);
+    std::array<Index, Dim> c{};
+    Vec<Dim> image_shift = Vec<Dim>::Zero();
+    visit_axis<Dim - 1>(home, c, image_shift, g);
+  }
+
+  template <int Axis, class G>
+  void visit_axis(const std::array<Index, Dim>& home, std::array<Index, Dim>& c, Vec<Dim>& image_shift,
+                  G& g) const {
+    if constexpr (Axis == 0) {
+      visit_row(home, c, image_shift, g);
+    } else {
+      const auto& offsets = axis_offsets_[Axis];
       const Index n = cells_per_axis_[Axis];
-      if (box_.periodic[Axis]) {
-        x = (x % n + n) % n;
-      } else if (x < 0 || x >= n) {
-        continue;
-      }
-      c[Axis] = x;
-      if constexpr (Axis + 1 < Dim) {
-        visit_axis<Axis + 1>(home, c, f);
-      } else {
-        const auto cell = static_cast<std::size_t>(linear_cell(c));
-        for (Index k2 = cell_start_[cell]; k2 < cell_start_[cell + 1]; ++k2)
-          f(particle_index_[static_cast<std::size_t>(k2)]);
+      for (const Index offset : offsets) {
+        Index x = home[Axis] + offset;
+        image_shift[Axis] = 0.0;
+        if (box_.periodic[Axis]) {
+          if (x < 0) {
+            x += n;
+            image_shift[Axis] = box_.size[Axis];
+          } else if (x >= n) {
+            x -= n;
+            image_shift[Axis] = -box_.size[Axis];
+          }
+        } else if (x < 0 || x >= n) {
+          continue;
+        }
+        c[Axis] = x;
+        visit_axis<Axis - 1>(home, c, image_shift, g);
       }
     }
   }
 
-  /// Offsets -1, 0, +1 per axis; along a periodic axis with fewer than 3 cells the duplicates are removed.
+  /// The row of stencil cells along axis 0 as at most three runs: wrapped below, direct, wrapped above.
+  template <class G>
+  void visit_row(const std::array<Index, Dim>& home, std::array<Index, Dim>& c, Vec<Dim>& image_shift,
+                 G& g) const {
+    const Index n = cells_per_axis_[0];
+    const auto run = [&](Index first, Index last, double shift) {
+      c[0] = first;
+      const Index begin = cell_start_[static_cast<std::size_t>(linear_cell(c))];
+      c[0] = last;
+      const Index end = cell_start_[static_cast<std::size_t>(linear_cell(c)) + 1];
+      image_shift[0] = shift;
+      g(begin, end, image_shift);
+    };
+    if (box_.periodic[0] && n < 2 * cells_per_reach + 1) {
+      run(0, n - 1, 0.0);  // every cell once; the nearer image is chosen per pair
+      return;
+    }
+    const Index low = home[0] - cells_per_reach;
+    const Index high = home[0] + cells_per_reach;
+    if (box_.periodic[0] && low < 0) run(low + n, n - 1, box_.size[0]);
+    run(std::max<Index>(low, 0), std::min(high, n - 1), 0.0);
+    if (box_.periodic[0] && high >= n) run(0, high - n, -box_.size[0]);
+  }
+
+  /// Offsets -cells_per_reach..+cells_per_reach per axis; along a periodic axis too short for that
+  /// stencil every cell is visited once instead.
   void build_offsets() {
+    shifts_are_images_ = true;
     for (int a = 0; a < Dim; ++a) {
       auto& offsets = axis_offsets_[a];
       offsets.clear();
       const Index n = cells_per_axis_[a];
-      if (box_.periodic[a] && n < 3) {
+      if (box_.periodic[a] && n < 2 * cells_per_reach + 1) {
         for (Index o = 0; o < n; ++o) offsets.push_back(o);  // every cell once
+        shifts_are_images_ = false;                          // the nearer image is then chosen per pair
       } else {
-        offsets = {-1, 0, 1};
+        for (Index o = -cells_per_reach; o <= cells_per_reach; ++o) offsets.push_back(o);
       }
     }
   }
@@ -120,6 +197,7 @@ class CellList {
   std::array<Index, Dim> cells_per_axis_{};
   std::array<double, Dim> inverse_width_{};
   std::array<std::vector<Index>, Dim> axis_offsets_;
+  bool shifts_are_images_ = true;
   std::vector<Index> cell_start_;
   std::vector<Index> particle_index_;
 };

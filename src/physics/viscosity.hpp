@@ -24,10 +24,11 @@ inline void viscosity_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, F
   const auto i = static_cast<std::size_t>(g.i);
   const auto j = static_cast<std::size_t>(g.j);
   const Vec<Dim> v_ij = p.velocity[i] - p.velocity[j];
-  const double mu_ij = g.r > 0.0 ? std::min(v_ij.dot(g.r_ij) / g.r, 0.0) : 0.0;
+  const double mu_ij = std::min(v_ij.dot(g.r_ij) * g.inverse_r, 0.0);
   const double v_sig = p.sound_speed[i] + p.sound_speed[j] - view.parameters.viscosity_beta * mu_ij;
   acc.signal_velocity = std::max(acc.signal_velocity, v_sig);
-  if (mu_ij >= 0.0) return;
+  // No branch on mu_ij < 0: a receding pair has mu_ij = 0, hence pi_ij = 0 and adds exactly nothing,
+  // and the loop avoids a mispredicted jump on half of the pairs.
   const double balsara_ij = 0.5 * (p.balsara[i] + p.balsara[j]);
   const double rho_ij = 0.5 * (p.density[i] + p.density[j]);
   const double pi_ij = -0.5 * view.parameters.viscosity_alpha * balsara_ij * v_sig * mu_ij / rho_ij;

@@ -2,6 +2,8 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <random>
+
 #include "core/hydro.hpp"
 #include "methods/registry.hpp"
 #include "support/lattice.hpp"
@@ -9,10 +11,15 @@
 namespace spsph {
 namespace {
 
-/// The seed's square test set-up at n x n (jittered lattice, masses 4:1), cubic spline, eta = 1.2348.
+/// The seed's square test set-up at n x n (jittered lattice, masses 4:1), cubic spline, eta = 1.2348,
+/// with small random velocities as in a running test: without them every pair would recede or approach
+/// alike and the viscosity's work and branches would not be those of a real run.
 ParticleSet<2> square_test(int n) {
   auto p = testing_support::lattice<2>(n, 1.0, 2.5 / (2.0 / 3.0), 0.01, 1u);
+  std::mt19937 random(7u);
+  std::uniform_real_distribution<double> velocity(-1e-3, 1e-3);
   for (std::size_t k = 0; k < p.position.size(); ++k) {
+    p.velocity[k] = Vec<2>(velocity(random), velocity(random));
     const Vec<2> r = p.position[k] - Vec<2>(0.5, 0.5);
     if (std::abs(r[0]) <= 0.25 && std::abs(r[1]) <= 0.25) {
       p.mass[k] *= 4.0;

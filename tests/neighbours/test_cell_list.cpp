@@ -98,7 +98,7 @@ TEST(CellList, FewerThanThreeCellsAlongAPeriodicAxisVisitEachCellOnce) {
   box.periodic = {true, true};
   const auto positions = random_positions(box, 200, 3u);
   CellList<2> cells;
-  cells.build(box, positions, 0.45);  // two cells per axis
+  cells.build(box, positions, 0.9);  // reach 0.9: two cells per axis, each visited once
   std::vector<int> visits(positions.size(), 0);
   cells.for_each_candidate(positions[0], [&](Index j) { ++visits[static_cast<std::size_t>(j)]; });
   for (int v : visits) EXPECT_EQ(v, 1);
