@@ -3,6 +3,7 @@
 // Kernels are stateless values; h is always passed in.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string_view>
@@ -100,14 +101,11 @@ struct CubicSpline : KernelBase<CubicSpline> {
   }
   template <int Dim>
   static void shape(double q, double& f, double& df) {
+    // Without a branch on q < 1/2 (half of the pairs each way): b = 0 beyond it adds exactly nothing.
     const double a = 1.0 - q;
-    f = a * a * a;
-    df = -3.0 * a * a;
-    if (q < 0.5) {
-      const double b = 0.5 - q;
-      f -= 4.0 * b * b * b;
-      df += 12.0 * b * b;
-    }
+    const double b = std::max(0.5 - q, 0.0);
+    f = a * a * a - 4.0 * b * b * b;
+    df = -3.0 * a * a + 12.0 * b * b;
   }
 };
 
