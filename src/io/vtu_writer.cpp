@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <numeric>
 #include <stdexcept>
+#include <type_traits>
 
 #include "core/errors.hpp"
 #include "io/text_outputs.hpp"
@@ -45,7 +46,8 @@ void check_size(std::string_view name, std::size_t size, std::size_t n) {
   }
 }
 
-/// A one-component VTK array holding a copy of `values`.
+/// A one-component VTK array over `values`: it borrows the particle array when the element types agree
+/// (no copy: the frame's memory is then only the writer's compression buffers), else holds a copy.
 template <class Array, class T>
 vtkSmartPointer<vtkAbstractArray> scalar_array(std::string_view name, const std::vector<T>& values,
                                                std::size_t n) {
@@ -53,12 +55,18 @@ vtkSmartPointer<vtkAbstractArray> scalar_array(std::string_view name, const std:
   auto array = vtkSmartPointer<Array>::New();
   array->SetName(std::string(name).c_str());
   array->SetNumberOfComponents(1);
-  array->SetNumberOfTuples(static_cast<vtkIdType>(n));
-  std::copy(values.begin(), values.end(), array->GetPointer(0));
+  if constexpr (std::is_same_v<typename Array::ValueType, T>) {
+    // save = 1: VTK never frees or writes the borrowed storage; the writer only reads it.
+    array->SetArray(const_cast<T*>(values.data()), static_cast<vtkIdType>(n), 1);
+  } else {
+    array->SetNumberOfTuples(static_cast<vtkIdType>(n));
+    std::copy(values.begin(), values.end(), array->GetPointer(0));
+  }
   return array;
 }
 
-/// Three components per particle, zero beyond Dim (ParaView's vectors are 3-D).
+/// Three components per particle, zero beyond Dim (ParaView's vectors are 3-D); 3-D vectors are
+/// borrowed without a copy (they are stored as packed triples).
 template <int Dim>
 vtkSmartPointer<vtkDoubleArray> vector_array(std::string_view name, const std::vector<Vec<Dim>>& vectors,
                                              std::size_t n) {
@@ -66,11 +74,15 @@ vtkSmartPointer<vtkDoubleArray> vector_array(std::string_view name, const std::v
   auto array = vtkSmartPointer<vtkDoubleArray>::New();
   array->SetName(std::string(name).c_str());
   array->SetNumberOfComponents(3);
-  array->SetNumberOfTuples(static_cast<vtkIdType>(n));
-  array->Fill(0.0);
-  double* out = array->GetPointer(0);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int a = 0; a < Dim; ++a) out[3 * i + static_cast<std::size_t>(a)] = vectors[i][a];
+  if constexpr (Dim == 3 && sizeof(Vec<3>) == 3 * sizeof(double)) {
+    array->SetArray(const_cast<double*>(vectors.data()->data()), static_cast<vtkIdType>(3 * n), 1);
+  } else {
+    array->SetNumberOfTuples(static_cast<vtkIdType>(n));
+    array->Fill(0.0);
+    double* out = array->GetPointer(0);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int a = 0; a < Dim; ++a) out[3 * i + static_cast<std::size_t>(a)] = vectors[i][a];
+    }
   }
   return array;
 }

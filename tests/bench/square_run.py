@@ -1,6 +1,9 @@
 #!/usr/bin/python3
 """Times whole runs of the seed's square test (default 128^2 to t = 4, M4 cubic, eta = 1.2348, CFL 0.1,
-2 threads) and prints the median wall time and particle-steps per second over several runs.
+2 threads) and prints the median wall time and particle-steps per second over several runs, with the
+square's metrics at the end time (pressure scatter, fraction of dense particles inside, corner fill), so
+that a change made for speed shows at once whether it changed the result. The runs are deterministic
+for any thread count, so the metrics are the same in every repeat.
 
     /usr/bin/python3 tests/bench/square_run.py [--n 128] [--end-time 4] [--repeats 3] [--methods ssph,disph,spsph]
 """
@@ -17,6 +20,7 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "pipelines"))
 
 from spsph import runfile  # noqa: E402
+from spsph.analysis import square  # noqa: E402
 from spsph.scene import build_particles, load_scene  # noqa: E402
 
 
@@ -38,9 +42,10 @@ def main() -> int:
                                                          report=lambda *_: None))
         print(f"square test {args.n}^2 to t = {args.end_time}, cubic spline, eta 1.2348, CFL 0.1, "
               f"{args.threads} threads, median of {args.repeats}")
-        print(f"{'method':8} {'wall [s]':>10} {'steps':>7} {'particle-steps/s':>18}  all wall times [s]")
+        print(f"{'method':8} {'wall [s]':>10} {'steps':>7} {'particle-steps/s':>18} {'std(P)/P':>9} "
+              f"{'inside':>7} {'corner':>7}  all wall times [s]")
         for method in args.methods.split(","):
-            walls, rates, steps = [], [], 0
+            walls, rates, steps, metrics = [], [], 0, {}
             for repeat in range(args.repeats):
                 out = Path(scratch) / f"{method}_{repeat}"
                 subprocess.run([args.solver, str(run_file), "--output", str(out), "--method", method, "--cfl", "0.1",
@@ -49,8 +54,11 @@ def main() -> int:
                 walls.append(info["wall_time_s"])
                 rates.append(info["particle_steps_per_second"])
                 steps = info["steps"]
-            print(f"{method:8} {statistics.median(walls):10.1f} {steps:7d} {statistics.median(rates):18.3e}  "
-                  + " ".join(f"{w:.1f}" for w in walls))
+                rows = square.metrics_table(out)
+                metrics = rows[-1]
+            print(f"{method:8} {statistics.median(walls):10.1f} {steps:7d} {statistics.median(rates):18.3e} "
+                  f"{metrics['pressure_scatter']:9.4f} {100 * metrics['fraction_inside']:6.2f}% "
+                  f"{metrics['corner_fill']:7.2f}  " + " ".join(f"{w:.1f}" for w in walls), flush=True)
     return 0
 
 
