@@ -1,5 +1,5 @@
 """The spsph command line: `spsph run <scene>`, `spsph preview <scene>`, `spsph view <run>`, `spsph main`,
-`spsph validate`.
+`spsph validate`, `spsph compare <scene>`, `spsph stability`.
 
 Each subcommand is one add_<name>_parser function that registers its arguments and handler; scenes are
 the TOML files of pipelines/scenes/ (or a path to one), built through runs.load_scene.
@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from . import __version__, main_job, runs, solver, validation, view
+from . import __version__, compare, main_job, runs, solver, stability, validation, view
 from .scene import SceneError, shipped_scenes, write_preview
 
 
@@ -39,6 +39,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_view_parser(subcommands)
     add_main_parser(subcommands)
     add_validate_parser(subcommands)
+    add_compare_parser(subcommands)
+    add_stability_parser(subcommands)
     return parser
 
 
@@ -102,6 +104,51 @@ def add_validate_parser(subcommands: argparse._SubParsersAction) -> None:
     command.add_argument("--quick", action="store_true", help="a reduced set at low resolution (a smoke test)")
     command.add_argument("--output-root", type=Path, default=Path("runs"), help="folder of all runs (runs)")
     command.set_defaults(handler=_validate_command)
+
+
+def add_compare_parser(subcommands: argparse._SubParsersAction) -> None:
+    """`spsph compare <scene>`: methods x resolutions x parameter values, error against cost."""
+    command = subcommands.add_parser(
+        "compare", help="run a matrix of methods x resolutions x parameters and chart error against cost",
+        description="Runs every combination side by side (one single-threaded solver per job), scores each "
+        "run against the scene's [reference] and writes <output-root>/compare/<scene>/: compare.csv, "
+        "error_vs_cost.png (Pareto front marked), convergence.png (fitted orders) and report.md.")
+    command.add_argument("scene", help=f"a scene file (.toml) or a shipped scene: {', '.join(shipped_scenes())}")
+    command.add_argument("--methods", help="comma-separated methods (default: every method the solver lists)")
+    command.add_argument("--resolutions", default="32,64", help="comma-separated --n values (32,64)")
+    command.add_argument("--param", action="append", default=[], metavar="NAME=V1,V2",
+                         help="a further dimension: a solver parameter (viscosity_switch=balsara,cullen_dehnen) "
+                         "or a dotted scene key (method.diffusion.alpha=0,0.1); repeatable")
+    command.add_argument("--jobs", type=int, help="solver processes at a time (default: the cores)")
+    command.add_argument("--end-time", type=float, help="physical end time; default: the scene's")
+    command.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="settings",
+                         help="any scene key for every run, as for spsph run (repeatable)")
+    command.add_argument("--output-root", type=Path, default=Path("runs"), help="folder of all runs (runs)")
+    command.add_argument("--out", type=Path, help="output folder (default <output-root>/compare/<scene>)")
+    command.set_defaults(handler=_compare_command)
+
+
+def add_stability_parser(subcommands: argparse._SubParsersAction) -> None:
+    """`spsph stability`: density contrast x interface type x method, where each stays in bounds."""
+    command = subcommands.add_parser(
+        "stability", help="stability map: density contrast x interface type x method",
+        description="A dense ideal-gas disc in a light gas (contact), in a thin atmosphere, and in vacuum, "
+        "for each density contrast and method entry; writes <output-root>/stability/stability.csv and "
+        "stability_map.png with the outcome and cause of every run.")
+    command.add_argument("--contrasts", default=",".join(f"{c:g}" for c in stability.CONTRASTS),
+                         help="comma-separated density contrasts (%(default)s)")
+    command.add_argument("--interfaces", default=",".join(stability.INTERFACES),
+                         help="comma-separated interface types (%(default)s)")
+    command.add_argument("--methods", help="comma-separated entries METHOD[:NAME=VALUE[;NAME=VALUE]] (default: "
+                         "every method the solver lists, plus spsph at alpha_D = "
+                         f"{', '.join(f'{a:g}' for a in stability.ALPHA_D_VALUES)})")
+    command.add_argument("--n", type=int, default=stability.RESOLUTION,
+                         help="particles per unit length (%(default)s)")
+    command.add_argument("--end-time", type=float, default=stability.END_TIME, help="end time (%(default)s)")
+    command.add_argument("--jobs", type=int, help="solver processes at a time (default: the cores)")
+    command.add_argument("--output-root", type=Path, default=Path("runs"), help="folder of all runs (runs)")
+    command.add_argument("--out", type=Path, help="output folder (default <output-root>/stability)")
+    command.set_defaults(handler=_stability_command)
 
 
 def _add_scene_arguments(command: argparse.ArgumentParser) -> None:
@@ -180,6 +227,27 @@ def _main_command(arguments: argparse.Namespace) -> int:
         output_root=arguments.output_root, resolution=arguments.n, end_time=arguments.end_time,
         threads=arguments.threads, extra_solver_arguments=tuple(_extra_solver_arguments(arguments)),
         write_states=not arguments.no_states))
+
+
+def _compare_command(arguments: argparse.Namespace) -> int:
+    options = compare.CompareOptions(
+        scene=arguments.scene,
+        methods=tuple(compare.parse_list(arguments.methods, "--methods")) if arguments.methods else (),
+        resolutions=tuple(compare.parse_list(arguments.resolutions, "--resolutions", int)),
+        parameters=tuple(compare.parse_parameter(text) for text in arguments.param), jobs=arguments.jobs,
+        output_root=arguments.output_root, end_time=arguments.end_time,
+        overrides=runs.parse_settings(arguments.settings), out_dir=arguments.out)
+    return compare.compare(options)[0]
+
+
+def _stability_command(arguments: argparse.Namespace) -> int:
+    options = stability.StabilityOptions(
+        contrasts=tuple(compare.parse_list(arguments.contrasts, "--contrasts", float)),
+        interfaces=tuple(compare.parse_list(arguments.interfaces, "--interfaces")),
+        entries=tuple(compare.parse_list(arguments.methods, "--methods")) if arguments.methods else (),
+        resolution=arguments.n, end_time=arguments.end_time, jobs=arguments.jobs,
+        out_dir=arguments.out or arguments.output_root / "stability")
+    return stability.stability(options)[0]
 
 
 def _validate_command(arguments: argparse.Namespace) -> int:

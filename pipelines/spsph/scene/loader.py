@@ -19,11 +19,12 @@ from .kernels import KERNELS, eta_from_neighbours, support_over_h
 from .lattice import LATTICE_KINDS, canonical_lattice
 from .meshes import MeshShape, PointSetShape
 from .model import Atmosphere, Domain, Face, Field, Fields, Material, Region, Resolution, Scene
+from .reference_kinds import validate_reference
 
 SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
 
 METHODS = ("ssph", "disph", "spsph")
-VISCOSITY_SWITCHES = ("none", "balsara")
+VISCOSITY_SWITCHES = ("none", "balsara", "cullen_dehnen")
 SPSPH_VARIANTS = ("summed", "integrated", "printed_sign")
 BOUNDARY_KINDS = ("periodic", "open", "wall")
 DENSITY_JUMPS = ("equal_spacing", "equal_mass")
@@ -339,6 +340,7 @@ class _SceneBuilder:
         reference = self.top.raw("reference", {})
         if not isinstance(reference, dict):
             raise SceneError(self.file, "reference", f"expected a table, got {_type_name(reference)}")
+        validate_reference(self.file, reference)
         return Scene(path=self.path, file=self.file, text=self.text, raw=self.raw, overrides=dict(self.overrides),
                      name=name, description=scene.string("description", ""), dimension=self.dimension,
                      length_unit=self.length_unit, domain=domain, resolution=self.resolution,
