@@ -84,10 +84,13 @@ def add_main_parser(subcommands: argparse._SubParsersAction) -> None:
         "main", help="hydrostatic square with every method: figure1.png, metrics.png, metrics_summary.csv",
         description=f"Runs {main_job.SCENE} ({main_job.RESOLUTION}^2 to t = {main_job.END_TIME:g}, frames every "
         f"{main_job.OUTPUT_INTERVAL:g}) with every method the solver lists, side by side, then writes "
-        "figure1.png, metrics.png and metrics_summary.csv and prints the metrics at half and full time.")
+        "figure1.png, metrics.png and metrics_summary.csv and prints the metrics at half and full time; ends "
+        "with a small spsph compare of the same scene into <output-root>/hydrostatic_square/compare/.")
     command.add_argument("--n", type=int, default=main_job.RESOLUTION,
                          help=f"particles per side ({main_job.RESOLUTION})")
     command.add_argument("--end-time", type=float, default=main_job.END_TIME, help=f"end time ({main_job.END_TIME:g})")
+    command.add_argument("--compare-resolutions", default=",".join(map(str, main_job.COMPARE_RESOLUTIONS)),
+                         help="the closing comparison's resolutions (%(default)s; 'none' to skip it)")
     _add_solver_arguments(command)
     command.set_defaults(handler=_main_command)
 
@@ -141,7 +144,7 @@ def add_stability_parser(subcommands: argparse._SubParsersAction) -> None:
                          help="comma-separated interface types (%(default)s)")
     command.add_argument("--methods", help="comma-separated entries METHOD[:NAME=VALUE[;NAME=VALUE]] (default: "
                          "every method the solver lists, plus spsph at alpha_D = "
-                         f"{', '.join(f'{a:g}' for a in stability.ALPHA_D_VALUES)})")
+                         f"{', '.join(f'{a:g}' for a in stability.ALPHA_D_VALUES)} and the printed sign)")
     command.add_argument("--n", type=int, default=stability.RESOLUTION,
                          help="particles per unit length (%(default)s)")
     command.add_argument("--end-time", type=float, default=stability.END_TIME, help="end time (%(default)s)")
@@ -226,7 +229,9 @@ def _main_command(arguments: argparse.Namespace) -> int:
     return main_job.main_job(main_job.MainOptions(
         output_root=arguments.output_root, resolution=arguments.n, end_time=arguments.end_time,
         threads=arguments.threads, extra_solver_arguments=tuple(_extra_solver_arguments(arguments)),
-        write_states=not arguments.no_states))
+        write_states=not arguments.no_states,
+        compare_resolutions=() if arguments.compare_resolutions == "none" else
+        tuple(compare.parse_list(arguments.compare_resolutions, "--compare-resolutions", int))))
 
 
 def _compare_command(arguments: argparse.Namespace) -> int:

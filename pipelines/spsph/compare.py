@@ -96,7 +96,7 @@ class RunRecord:
 def execute(run: runs.SceneRun, solver_path: Path) -> RunRecord:
     """Runs the solver on run.run_file into run.run_dir (output to <run>/solver.log), sampling its peak
     resident memory until it exits. The wall time is the solver's own (run.json) when it wrote one."""
-    command = [os.fspath(solver_path), "--output", os.fspath(run.run_dir), "--quiet", *run.solver_arguments,
+    command = [os.fspath(solver_path), "--output", os.fspath(run.run_dir), *run.solver_arguments,
                os.fspath(run.run_file)]
     (run.run_dir / solver.RUN_JSON).unlink(missing_ok=True)
     (run.run_dir / solver.PVD_NAME).unlink(missing_ok=True)
@@ -336,6 +336,8 @@ def _plottable(members: Sequence[dict]) -> list[dict]:
 def error_vs_cost_png(rows: Sequence[dict], out_png: Path, quantity: str) -> None:
     """Error against wall time, log-log: one line per series through its resolutions (labelled n), runs that
     did not complete as crosses, the Pareto front as a dashed step line with open circles."""
+    if not _plottable(rows):
+        return _empty_chart(out_png, quantity)
     figure = Figure(figsize=(7.5, 5.0), layout="constrained")
     ax = figure.add_subplot()
     for name, members in series_of(rows).items():
@@ -356,10 +358,10 @@ def error_vs_cost_png(rows: Sequence[dict], out_png: Path, quantity: str) -> Non
                 linestyle="--", color="black", linewidth=1)
         ax.loglog([row["wall_time_s"] for row in front], [row["error"] for row in front], linestyle="none",
                   marker="o", markersize=13, markerfacecolor="none", markeredgecolor="black", label="Pareto front")
+    ax.legend(fontsize=8)
     ax.set_xlabel("wall time per run (s, one core)")
     ax.set_ylabel(quantity)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
     _save(figure, out_png)
 
 
@@ -367,6 +369,8 @@ def convergence_chart_png(rows: Sequence[dict], orders: dict[str, float], out_pn
                           scene: Scene) -> None:
     """Error against resolution, log-log, one line per series with its fitted order in the legend, and the
     least-squares fit drawn dotted."""
+    if not any(row["outcome"] == COMPLETED for row in _plottable(rows)):
+        return _empty_chart(out_png, quantity)
     figure = Figure(figsize=(7.5, 5.0), layout="constrained")
     ax = figure.add_subplot()
     for name, members in series_of(rows).items():
@@ -380,11 +384,19 @@ def convergence_chart_png(rows: Sequence[dict], orders: dict[str, float], out_pn
         if math.isfinite(order):
             offset = np.mean(np.log(error) + order * np.log(n))
             ax.loglog(n, np.exp(offset) * n ** -order, linestyle=":", color=line.get_color())
+    ax.legend(fontsize=8)
     ax.set_xlabel("resolution (--n: " + ("particles in [0, 0.5)" if scene.dimension == 1
                                           else "particles per unit length") + ")")
     ax.set_ylabel(quantity)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    _save(figure, out_png)
+
+
+def _empty_chart(out_png: Path, quantity: str) -> None:
+    """Log axes need a positive error: without one, a chart that says so."""
+    figure = Figure(figsize=(7.5, 5.0), layout="constrained")
+    ax = figure.add_subplot()
+    ax.text(0.5, 0.5, f"no run with a positive, finite {quantity}", transform=ax.transAxes, ha="center")
     _save(figure, out_png)
 
 

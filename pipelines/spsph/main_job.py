@@ -1,7 +1,10 @@
 """`spsph main`, the README's main job: the seed's hydrostatic square at 64^2 with every method the solver
 lists, to t = 8 with frames every 0.1, the methods side by side. Writes runs/hydrostatic_square/<method>/
 (frames, metrics.csv, first_last.png, the ParaView state), then figure1.png (the seed's Figure 1: rows
-methods, columns t = 0, 1, 8), metrics.png, metrics_summary.csv and a table of the metrics at t = 4 and 8."""
+methods, columns t = 0, 1, 8), metrics.png, metrics_summary.csv and a table of the metrics at t = 4 and 8.
+It ends with a small comparison (spsph compare) of the same scene: every method at COMPARE_RESOLUTIONS to
+t = COMPARE_END_TIME, into runs/hydrostatic_square/compare/ (compare.csv, error_vs_cost.png,
+convergence.png, report.md)."""
 
 from __future__ import annotations
 
@@ -9,7 +12,7 @@ import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from . import plots, runs, solver, tables
+from . import compare, plots, runs, solver, tables
 from .analysis import row_at, square, write_rows_csv
 from .view import ParaViewError
 
@@ -17,6 +20,8 @@ SCENE = "hydrostatic_square"
 RESOLUTION = 64
 END_TIME = 8.0
 OUTPUT_INTERVAL = 0.1
+COMPARE_RESOLUTIONS = (16, 32, 48)  # the closing comparison: ~20 s on 2 cores
+COMPARE_END_TIME = 2.0
 FIGURE_TIME = 1.0  # the seed's Figure 1 shows t = 0, 1 and the end
 SUMMARY_COLUMNS: list[tables.Column] = [
     ("method", "method"), ("time", "t"), ("pressure_scatter", "std(P)/mean(P)"),
@@ -34,6 +39,7 @@ class MainOptions:
     threads: int | None = None  # solver threads per run; None: runs.threads_per_run
     extra_solver_arguments: tuple[str, ...] = ()
     write_states: bool = True
+    compare_resolutions: tuple[int, ...] = COMPARE_RESOLUTIONS  # empty: no closing comparison
 
 
 def main_job(options: MainOptions) -> int:
@@ -79,7 +85,16 @@ def main_job(options: MainOptions) -> int:
         print(f"spsph main: did not complete: {', '.join(incomplete)}", file=sys.stderr)
     if failed_states:
         print(f"spsph main: no ParaView state for: {', '.join(failed_states)}", file=sys.stderr)
-    return 1 if incomplete or failed_states else 0
+    compared = 0
+    if options.compare_resolutions:
+        print(f"\nspsph main: comparison of {', '.join(methods)} at n = "
+              f"{', '.join(map(str, options.compare_resolutions))} to t = {COMPARE_END_TIME:g}", flush=True)
+        compared, rows = compare.compare(compare.CompareOptions(
+            scene=SCENE, methods=tuple(methods), resolutions=options.compare_resolutions,
+            end_time=COMPARE_END_TIME, out_dir=scene_dir / "compare",
+            solver_arguments=options.extra_solver_arguments))
+        print("\n".join(compare.winners_text(rows)))
+    return 1 if incomplete or failed_states or compared else 0
 
 
 def _write_states(result: runs.RunResult) -> list[str]:

@@ -8,11 +8,14 @@ Each scene is written in the scene format (<out>/scenes/) and built like any oth
 interface, method entry) runs to a short end time at a small resolution, and is judged by, in order:
 the solver's exit code 3 and its message (non-finite values, h out of range, the time-step floor);
 DISPH's pressure clamps (diagnostics.csv pressure_clamps); light particles that crossed into the disc or
-(contact) dense particles that left it, beyond 2 spacings; the atmosphere blown off the surface (fewer than
-half of 16 angular sectors still covered within two shell thicknesses); (contact) the dense disc's density
-departing from its initial value by more than 50% on average (metric out of bounds). An ideal gas is not
-held by vacuum: in vacuum the disc expands, and the thin atmosphere, at the disc's pressure, expands
-outwards too; that is physics, and only the failures above count.
+(contact) dense particles that left it, beyond 2 spacings; (free surfaces) gas blown off: a particle of the
+expanding gas (the atmosphere, or in vacuum the disc) beyond where free expansion can take it, its start
+plus 1.1 x 2 c / (gamma - 1) x t (the escape speed of a gas into vacuum, Landau & Lifshitz, Fluid
+Mechanics, sec. 99); (contact) the dense disc's density departing from its initial value by more than 50%
+on average (metric out of bounds). An ideal gas is not held by vacuum: in vacuum the disc expands, and the
+thin atmosphere, at the disc's pressure, expands outwards and uncovers the surface within ~0.05 (recorded
+as atmosphere_coverage: the fraction of 16 angular sectors with atmosphere within two shell thicknesses);
+that is physics, and only the failures above count.
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ OPEN_HALF_WIDTH = 3.0  # open domains: room for gas expanding at up to 2 c / (ga
 CROSSING_SPACINGS = 2.0
 CROSSING_LIMIT = 0.01  # of the disc's particles
 SECTORS = 16
+ESCAPE_MARGIN = 1.1  # on the free-expansion speed 2 c / (gamma - 1)
 DENSITY_LIMIT = 0.5  # mean |rho / rho_0 - 1| of the disc
 IN_BOUNDS, UNSTABLE, OUT_OF_BOUNDS, FAILED = "in bounds", "unstable", "out of bounds", "failed"
 OUTCOME_COLOURS = {IN_BOUNDS: "#4daf4a", OUT_OF_BOUNDS: "#ff7f00", UNSTABLE: "#e41a1c", FAILED: "#999999"}
@@ -97,6 +101,9 @@ class Entry:
         return [word for name, value in self.settings for word in (f"--{name.replace('_', '-')}", value)]
 
 
+PRINTED_SIGN = Entry("spsph", (("spsph_variant", "printed_sign"), ("diffusion_alpha", "1")))
+
+
 def parse_entry(text: str) -> Entry:
     """'METHOD[:NAME=VALUE[;NAME=VALUE...]]' -> Entry; raises ValueError naming the text."""
     method, _, rest = text.partition(":")
@@ -113,10 +120,12 @@ def parse_entry(text: str) -> Entry:
 
 
 def default_entries(methods: Sequence[str]) -> list[Entry]:
-    """Every method the solver lists, plus SPSPH at each ALPHA_D_VALUES."""
+    """Every method the solver lists, plus SPSPH at each ALPHA_D_VALUES and, to show a failure the map must
+    catch, the seed's printed anti-diffusion sign at alpha_D = 1."""
     entries = [Entry(method) for method in methods]
     if "spsph" in methods:
         entries += [Entry("spsph", (("diffusion_alpha", f"{alpha:g}"),)) for alpha in ALPHA_D_VALUES]
+        entries.append(PRINTED_SIGN)
     return entries
 
 
@@ -244,14 +253,22 @@ def judge(cell: Cell, record: compare.RunRecord) -> dict:
         causes.append(f"pressure clamped ({row['pressure_clamps']} particles in one step)")
     if row["crossing_fraction"] > CROSSING_LIMIT:
         causes.append(f"particles crossing the interface ({row['crossing_fraction']:.1%} of the disc)")
+    if cell.interface != "contact":
+        expanding = ~initial_dense if cell.interface == "thin_atmosphere" else initial_dense
+        start_radius = np.hypot(particles.position[expanding, 0], particles.position[expanding, 1])
+        gamma = particles.materials[particles.material_id[expanding][0]]["parameters"]["gamma"]
+        sound_speed = np.sqrt(gamma * (gamma - 1.0) * particles.internal_energy[expanding])
+        reach = np.max(start_radius + ESCAPE_MARGIN * 2.0 * sound_speed / (gamma - 1.0) * cell.run.particles.parameters["end_time"])
+        moving = ~dense if cell.interface == "thin_atmosphere" else dense
+        escaped = np.count_nonzero(radius[moving] > reach)
+        if escaped:
+            causes.append(f"gas blown off ({escaped} particles beyond free expansion, r > {reach:.3g})")
     if cell.interface == "thin_atmosphere":
         shell = np.max(np.hypot(particles.position[~initial_dense, 0], particles.position[~initial_dense, 1])) - RADIUS
         near = ~dense & (radius < RADIUS + 2.0 * shell)
         angle = np.arctan2(xy[near, 1], xy[near, 0])
         sectors = np.unique(np.floor((angle + np.pi) / (2 * np.pi) * SECTORS).astype(int) % SECTORS)
         row["atmosphere_coverage"] = len(sectors) / SECTORS
-        if row["atmosphere_coverage"] < 0.5:
-            causes.append(f"atmosphere blown off ({row['atmosphere_coverage']:.0%} of the surface covered)")
     if cell.interface == "contact" and row["disc_density_change"] > DENSITY_LIMIT:
         causes.append(f"disc density off by {row['disc_density_change']:.0%} (metric out of bounds)")
     if causes:

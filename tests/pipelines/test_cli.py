@@ -132,6 +132,10 @@ def test_main_runs_every_listed_method(tmp_path, fake_solver, recorded_states, c
     assert sorted(call[0] for call in recorded_states) == sorted(scene_dir / method for method in methods)
     table = capsys.readouterr().out
     assert "corner fill" in table and "disph" in table
+    # the closing comparison: every method at three resolutions, its chart and report
+    assert len(read_csv(scene_dir / "compare" / "compare.csv")) == 3 * len(methods)
+    assert (scene_dir / "compare" / "error_vs_cost.png").is_file()
+    assert "per run: **" in table  # which method wins at which cost, printed at the end
 
 
 def test_threads_per_run():
