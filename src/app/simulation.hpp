@@ -157,6 +157,7 @@ class Simulation {
       Hydro<Method, Dim, Kernel>(p, data_.box, summed).compute_density();
     }
     hydro_.compute_density();
+    if (hydro_.parameters().time_dependent_alpha) viscosity::start_alpha(p);
     hydro_.compute_forces();
     data_.state.time =
         data_.config.start_time > data_.state.time ? data_.config.start_time : data_.state.time;

@@ -62,7 +62,8 @@ void for_each_parameter(Config& c, F&& f) {
     "physical time between HDF5 checkpoints (0: at the end and when stopped only)");
   f("viscosity_alpha", c.viscosity_alpha, "artificial viscosity alpha (Monaghan 1997)");
   f("viscosity_beta", c.viscosity_beta, "artificial viscosity beta (signal velocity)");
-  f("viscosity_switch", c.viscosity_switch, "viscosity switch: none, balsara");
+  f("viscosity_switch", c.viscosity_switch,
+    "viscosity switch: none, balsara, cullen_dehnen (alpha: its maximum)");
   f("diffusion_alpha", c.diffusion_alpha, "SPSPH pseudo-density diffusion alpha_D: D = alpha_D h c");
   f("spsph_variant", c.spsph_variant,
     "SPSPH variant: summed (seed eq. 9), integrated (continuity + diffusion), printed_sign");

@@ -33,9 +33,12 @@ inline MethodParameters method_parameters(const RunConfig& c) {
     m.balsara_switch = true;
   } else if (c.viscosity_switch == "none") {
     m.balsara_switch = false;
+  } else if (c.viscosity_switch == "cullen_dehnen") {
+    m.balsara_switch = true;
+    m.time_dependent_alpha = true;
   } else {
-    throw InputError("parameter viscosity_switch: expected none or balsara, got '" + c.viscosity_switch +
-                     "'");
+    throw InputError("parameter viscosity_switch: expected none, balsara or cullen_dehnen, got '" +
+                     c.viscosity_switch + "'");
   }
   m.diffusion_alpha = c.diffusion_alpha;
   if (c.spsph_variant == "summed") {

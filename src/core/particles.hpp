@@ -50,6 +50,10 @@ struct ParticleSet {
   std::vector<std::int32_t> neighbour_count;
   std::vector<std::int32_t> pressure_clamped;  // 1 where the EoS pressure was clamped this step
 
+  // --- time-dependent viscosity switch (viscosity_switch = cullen_dehnen; in checkpoints) -----
+  std::vector<double> viscosity_alpha;               // alpha_i, evolved each step
+  std::vector<double> previous_velocity_divergence;  // div v of the previous density pass
+
   [[nodiscard]] Index size() const { return static_cast<Index>(position.size()); }
 
   /// Calls f(field) for every per-particle array, in a fixed order (used by resize and reorder).
@@ -59,7 +63,8 @@ struct ParticleSet {
         f(pseudo_density), f(particle_id), f(material_id), f(acceleration), f(internal_energy_rate),
         f(pseudo_mass_rate), f(pseudo_density_rate), f(density), f(pressure), f(sound_speed),
         f(number_density), f(grad_h_term), f(velocity_divergence), f(velocity_curl), f(balsara),
-        f(signal_velocity), f(diffusion_coefficient), f(neighbour_count), f(pressure_clamped);
+        f(signal_velocity), f(diffusion_coefficient), f(neighbour_count), f(pressure_clamped),
+        f(viscosity_alpha), f(previous_velocity_divergence);
   }
 
   void resize(Index n) {

@@ -70,6 +70,9 @@ class Leapfrog {
           std::clamp(p.smoothing_length[k] * std::exp(growth), hydro_.h_min(), hydro_.h_max());
     }
     hydro_.compute_density();
+    if (hydro_.parameters().time_dependent_alpha) {
+      viscosity::update_alpha(p, dt, Kernel::template gamma<Dim>(), hydro_.parameters().viscosity_alpha);
+    }
     hydro_.compute_forces();
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) {

@@ -704,6 +704,8 @@ void read_checkpoint(const Source& source, const Location& at, RunData<Dim>& dat
   integers("neighbour_count", p.neighbour_count);
   integers("pressure_clamped", p.pressure_clamped);
   scalars("pseudo_density", p.pseudo_density);
+  scalars("viscosity_alpha", p.viscosity_alpha);
+  scalars("previous_velocity_divergence", p.previous_velocity_divergence);
 
   RunState& state = data.state;
   state.time = read_number(source, at, "time");
@@ -904,6 +906,8 @@ void write_checkpoint_group(const Target& target, const Location& file, const Ru
   write_field(target, at, "neighbour_count", p.neighbour_count, n);
   write_field(target, at, "pressure_clamped", p.pressure_clamped, n);
   write_field(target, at, "pseudo_density", p.pseudo_density, n);
+  write_field(target, at, "viscosity_alpha", p.viscosity_alpha, n);
+  write_field(target, at, "previous_velocity_divergence", p.previous_velocity_divergence, n);
 
   const RunState& state = data.state;
   write_scalar(target, at, "time", state.time);

@@ -25,6 +25,7 @@ struct MethodParameters {
   double viscosity_alpha = 1.0;
   double viscosity_beta = 3.0;
   bool balsara_switch = true;
+  bool time_dependent_alpha = false;  // cullen_dehnen: per-particle alpha_i <= viscosity_alpha
   double diffusion_alpha = 0.0;
   enum class SpsphVariant { summed, integrated, printed_sign } spsph_variant = SpsphVariant::summed;
   bool grad_h = true;

@@ -1,8 +1,10 @@
-// Artificial viscosity: Monaghan (1997) signal-velocity form with the Balsara (1995) switch.
+// Artificial viscosity: Monaghan (1997) signal-velocity form with the Balsara (1995) switch, and the
+// time-dependent alpha_i of Cullen & Dehnen (2010) in the simplified form of SWIFT's SPHENIX.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include "methods/pair.hpp"
 
@@ -15,9 +17,56 @@ inline double balsara(double divergence, double curl, double sound_speed, double
   return abs_div / (abs_div + curl + 1e-4 * sound_speed / smoothing_length);
 }
 
+/// Decay length l of alpha_i in units of the sound-crossing time H/c (SWIFT SPHENIX viscosity_length)
+inline constexpr double alpha_decay_length = 0.25;
+
+/// alpha_loc = alpha_max S / (c^2 + S), S = H^2 max(0, -d(div v)/dt) where div v < 0, else 0
+/// (Cullen & Dehnen 2010, MNRAS 408, 669, sec. 3, simplified as in SWIFT SPHENIX, Borrow et al. 2022,
+/// MNRAS 511, 2367; REFERENCES.md "Dissipation")
+inline double local_alpha(double divergence, double divergence_rate, double support, double sound_speed,
+                          double alpha_max) {
+  if (!(divergence < 0.0)) return 0.0;
+  const double shock = support * support * std::max(0.0, -divergence_rate);
+  return alpha_max * shock / (sound_speed * sound_speed + shock);
+}
+
+/// alpha_i rises to alpha_loc at once and otherwise decays towards it as d alpha/dt = (alpha_loc - alpha)
+/// / tau, tau = H / (l c), integrated exactly over dt (SWIFT SPHENIX; REFERENCES.md "Dissipation")
+inline double evolved_alpha(double alpha, double alpha_loc, double dt, double support, double sound_speed) {
+  if (alpha_loc >= alpha) return alpha_loc;
+  const double tau = support / (alpha_decay_length * sound_speed);
+  return alpha_loc + (alpha - alpha_loc) * std::exp(-dt / tau);
+}
+
+/// After a density pass dt after the previous one: alpha_i from local_alpha and evolved_alpha, with
+/// d(div v)/dt = (div v - div v_previous) / dt; then div v_previous = div v. Needs velocity_divergence,
+/// sound_speed and smoothing_length of this pass; support = gamma_K h.
+template <class Particles>
+void update_alpha(Particles& p, double dt, double support_over_h, double alpha_max) {
+  const auto n = p.viscosity_alpha.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t k = 0; k < n; ++k) {
+    const double support = support_over_h * p.smoothing_length[k];
+    const double rate = (p.velocity_divergence[k] - p.previous_velocity_divergence[k]) / dt;
+    const double alpha_loc =
+        local_alpha(p.velocity_divergence[k], rate, support, p.sound_speed[k], alpha_max);
+    p.viscosity_alpha[k] = evolved_alpha(p.viscosity_alpha[k], alpha_loc, dt, support, p.sound_speed[k]);
+    p.previous_velocity_divergence[k] = p.velocity_divergence[k];
+  }
+}
+
+/// At the start of a run: alpha_i = 0 and d(div v)/dt = 0 (no previous pass), as SPHENIX starts from
+/// its minimum alpha.
+template <class Particles>
+void start_alpha(Particles& p) {
+  std::fill(p.viscosity_alpha.begin(), p.viscosity_alpha.end(), 0.0);
+  p.previous_velocity_divergence = p.velocity_divergence;
+}
+
 /// Pi_ij = -1/2 alpha B_ij v_sig mu_ij / rho_ij, mu_ij = min(v_ij . r^_ij, 0), v_sig = c_i + c_j - beta
 /// mu_ij; dv_i/dt -= sum_j m_j Pi_ij gradW_ij, du_i/dt += 1/2 sum_j m_j Pi_ij v_ij . gradW_ij, with the mean
-/// gradient (Monaghan 1997, J. Comput. Phys. 136, 298, in the SWIFT form of REFERENCES.md "Dissipation")
+/// gradient (Monaghan 1997, J. Comput. Phys. 136, 298, in the SWIFT form of REFERENCES.md "Dissipation");
+/// with the time-dependent switch alpha B_ij = (alpha_i B_i + alpha_j B_j) / 2 (SWIFT SPHENIX)
 template <int Dim>
 inline void viscosity_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
   const auto& p = view.particles;
@@ -28,9 +77,12 @@ inline void viscosity_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, F
   const double v_sig = p.sound_speed[i] + p.sound_speed[j] - view.parameters.viscosity_beta * mu_ij;
   acc.signal_velocity = std::max(acc.signal_velocity, v_sig);
   if (mu_ij >= 0.0) return;
-  const double balsara_ij = 0.5 * (p.balsara[i] + p.balsara[j]);
+  const double alpha_ij =
+      view.parameters.time_dependent_alpha
+          ? 0.5 * (p.viscosity_alpha[i] * p.balsara[i] + p.viscosity_alpha[j] * p.balsara[j])
+          : view.parameters.viscosity_alpha * 0.5 * (p.balsara[i] + p.balsara[j]);
   const double rho_ij = 0.5 * (p.density[i] + p.density[j]);
-  const double pi_ij = -0.5 * view.parameters.viscosity_alpha * balsara_ij * v_sig * mu_ij / rho_ij;
+  const double pi_ij = -0.5 * alpha_ij * v_sig * mu_ij / rho_ij;
   const Vec<Dim> grad_w_mean = 0.5 * (g.grad_w_i + g.grad_w_j);
   acc.acceleration -= p.mass[j] * pi_ij * grad_w_mean;
   acc.du_dt += 0.5 * p.mass[j] * pi_ij * v_ij.dot(grad_w_mean);

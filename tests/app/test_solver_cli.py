@@ -110,12 +110,14 @@ def checkpoint_arrays(path: Path) -> dict:
     return arrays
 
 
-@pytest.mark.parametrize("method", ["ssph", "disph", "spsph"])
-def test_restart_is_bit_identical(tmp_path: Path, method: str) -> None:
+@pytest.mark.parametrize("method, switch", [("ssph", "balsara"), ("disph", "balsara"), ("spsph", "balsara"),
+                                            ("ssph", "cullen_dehnen")])
+def test_restart_is_bit_identical(tmp_path: Path, method: str, switch: str) -> None:
+    # cullen_dehnen: alpha_i and the previous div v are state, so they must travel in the checkpoint
     ic = tmp_path / "run.h5"
     square_ic(ic)
     common = ["--method", method, "--end-time", "0.2", "--output-interval", "0.05", "--checkpoint-interval", "0.1",
-              "--threads", "2", "--diffusion-alpha", "0.1"]
+              "--threads", "2", "--diffusion-alpha", "0.1", "--viscosity-switch", switch]
     full = tmp_path / "full"
     assert run(str(ic), "--output", str(full), *common).returncode == 0
     checkpoints = sorted(full.glob("checkpoint_*.h5"))

@@ -540,7 +540,7 @@ TEST(RunFileErrors, FloatingPointParticleIds) {
 // ------------------------------------------------------------------------------------------------
 
 /// Field names in ParticleSet::for_each_field order (for failure messages).
-constexpr std::array<const char*, 25> field_names{"position",
+constexpr std::array<const char*, 27> field_names{"position",
                                                   "velocity",
                                                   "mass",
                                                   "internal_energy",
@@ -564,7 +564,9 @@ constexpr std::array<const char*, 25> field_names{"position",
                                                   "signal_velocity",
                                                   "diffusion_coefficient",
                                                   "neighbour_count",
-                                                  "pressure_clamped"};
+                                                  "pressure_clamped",
+                                                  "viscosity_alpha",
+                                                  "previous_velocity_divergence"};
 
 /// The bytes of every field, in for_each_field order: equal bytes mean a bit-identical restart.
 template <int Dim>
