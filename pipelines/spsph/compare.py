@@ -32,6 +32,7 @@ from .analysis import write_rows_csv
 from .analysis.references import ReferenceError, reference_time, score_run
 from .analysis.sod import convergence_order
 from .scene import Scene
+from .scene import load_scene as load_scene_file
 
 CSV_NAME = "compare.csv"
 ERROR_CHART = "error_vs_cost.png"
@@ -195,15 +196,15 @@ def compare(options: CompareOptions, report: Callable[[str], None] = print) -> t
     cases = [Case(method, n, tuple(zip([p.name for p in options.parameters], values)))
              for method in methods for n in options.resolutions
              for values in itertools.product(*[p.values for p in options.parameters])]
-    scene_name = None
+    declared = load_scene_file(options.scene)
+    if "kind" not in declared.reference:
+        raise ValueError(f"scene {declared.name} ({declared.file}): [reference] has no kind, so runs cannot be "
+                         f"scored (SCENES.md, [reference])")
     for case in cases:
         case.run = _prepare(case, options, options.parameters)
-        scene_name = case.run.scene.name
     scene = cases[0].run.scene
-    if "kind" not in scene.reference:
-        raise ValueError(f"scene {scene.name} ({scene.file}): [reference] has no kind, so runs cannot be scored "
-                         f"(SCENES.md, [reference])")
-    out = options.out_dir or options.output_root / "compare" / str(scene_name)
+    scene_name = scene.name
+    out = options.out_dir or options.output_root / "compare" / scene_name
     report(f"spsph compare {scene_name}: {len(cases)} runs ({', '.join(methods)} x n = "
            f"{', '.join(map(str, options.resolutions))}"
            + "".join(f" x {p.name} = {', '.join(p.values)}" for p in options.parameters)

@@ -77,7 +77,8 @@ def scene_text(contrast: float, interface: str, resolution: int, end_time: float
         lines += ["[[region]]", 'name = "light"', 'material = "light"', 'shape = "box"', "density = 1.0",
                   f"pressure = {PRESSURE!r}", "velocity = [0.0, 0.0]", ""]
     lines += ["[[region]]", 'name = "disc"', 'material = "dense"', 'shape = "ball"', "center = [0.0, 0.0]",
-              f"radius = {RADIUS!r}", f"density = {contrast!r}", f"pressure = {PRESSURE!r}", "velocity = [0.0, 0.0]", ""]
+              f"radius = {RADIUS!r}", f"density = {contrast!r}", f"pressure = {PRESSURE!r}",
+              "velocity = [0.0, 0.0]", ""]
     if interface == "thin_atmosphere":
         lines += ["[atmosphere]", 'material = "light"', "density = 1.0", f"pressure = {PRESSURE!r}", ""]
     lines += ["[method]", 'name = "ssph"', 'kernel = "cubic_spline"', "eta = 1.2348",
@@ -258,7 +259,8 @@ def judge(cell: Cell, record: compare.RunRecord) -> dict:
         start_radius = np.hypot(particles.position[expanding, 0], particles.position[expanding, 1])
         gamma = particles.materials[particles.material_id[expanding][0]]["parameters"]["gamma"]
         sound_speed = np.sqrt(gamma * (gamma - 1.0) * particles.internal_energy[expanding])
-        reach = np.max(start_radius + ESCAPE_MARGIN * 2.0 * sound_speed / (gamma - 1.0) * cell.run.particles.parameters["end_time"])
+        escape_speed = 2.0 * sound_speed / (gamma - 1.0)
+        reach = np.max(start_radius + ESCAPE_MARGIN * escape_speed * particles.parameters["end_time"])
         moving = ~dense if cell.interface == "thin_atmosphere" else dense
         escaped = np.count_nonzero(radius[moving] > reach)
         if escaped:

@@ -148,3 +148,10 @@ def test_monaghan_ode_matches_the_tabulated_semi_axes():
 def test_gresho_profile():
     np.testing.assert_allclose(gresho_vphi(np.array([0.1, 0.2, 0.3, 0.4, 0.5])), [0.5, 1.0, 0.5, 0.0, 0.0],
                                atol=1e-15)
+
+
+@needs_solver
+def test_scene_without_reference_kind_is_a_named_error(tmp_path, capsys):
+    assert cli.main(["compare", "torus_3d", "--resolutions", "8", "--out", str(tmp_path)]) == 2
+    assert "[reference] has no kind" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())  # refused before building or running anything
