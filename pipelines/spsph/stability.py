@@ -95,8 +95,10 @@ class Entry:
 
     @property
     def label(self) -> str:
-        names = {"diffusion_alpha": "alpha_D"}
-        return " ".join([self.method, *(f"{names.get(k, k)}={v}" for k, v in self.settings)])
+        """The method and its settings for the map: 'spsph printed_sign alpha_D=1'."""
+        names = {"diffusion_alpha": "alpha_D="}
+        return " ".join([self.method, *(v if k == "spsph_variant" else f"{names.get(k, k + '=')}{v}"
+                                        for k, v in self.settings)])
 
     def solver_arguments(self) -> list[str]:
         return [word for name, value in self.settings for word in (f"--{name.replace('_', '-')}", value)]
