@@ -1,7 +1,6 @@
 """Equations of state a scene can name: their parameters, presets, P(rho, u) and its inverses.
 
-The solver currently accepts only ideal_gas; the others are expressed and checked here so that scenes
-that need them (liquids, rock) can already be written and previewed."""
+The solver accepts all four (src/eos/eos.hpp); Tillotson presets are resolved here into numbers."""
 
 from __future__ import annotations
 
@@ -88,7 +87,7 @@ TILLOTSON_PRESETS: dict[str, dict[str, float]] = {
 }
 PRESETS: dict[str, dict[str, dict[str, float]]] = {"tillotson": TILLOTSON_PRESETS}
 
-SOLVER_SUPPORTED_EOS = ("ideal_gas",)
+SOLVER_SUPPORTED_EOS = ("ideal_gas", "tait", "stiffened_gas", "tillotson")
 
 
 def rest_density(parameters: dict[str, float]) -> float | None:
