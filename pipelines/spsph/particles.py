@@ -29,6 +29,11 @@ SOLVER_PARAMETER_TYPES: dict[str, type] = {
     "dt_min": float,
     "grad_h": int,
     "threads": int,
+    "gravity_x": float,
+    "gravity_y": float,
+    "gravity_z": float,
+    "wcsph_delta": float,
+    "wall_slip": str,
 }
 
 # Per-particle scalar fields that must be finite and strictly positive.

@@ -2,7 +2,7 @@
 
 Besides the contract's datasets and attributes, the pipeline stores what it needs for exact round trips
 and the solver may ignore: /PartType0/RegionIDs (int32) and the /Provenance attributes scene_name and
-region_names.
+region_names; and /PartType0/ParticleKind (int32, 1 = fixed wall particle), which the solver reads.
 """
 
 from __future__ import annotations
@@ -46,6 +46,7 @@ def write_run_file(path: str | os.PathLike, particles: Particles) -> None:
             group = out.create_group("PartType0")
             for dataset, (name, dtype) in _PARTICLE_DATASETS.items():
                 group.create_dataset(dataset, data=np.asarray(getattr(particles, name), dtype=dtype))
+            group.create_dataset("ParticleKind", data=particle_kind(particles))
             materials = out.create_group("Materials")
             for index, material in enumerate(particles.materials):
                 entry = materials.create_group(str(index))
@@ -64,6 +65,13 @@ def write_run_file(path: str | os.PathLike, particles: Particles) -> None:
         os.replace(temporary, target)
     finally:
         temporary.unlink(missing_ok=True)
+
+
+def particle_kind(particles: Particles) -> np.ndarray:
+    """/PartType0/ParticleKind: 1 for wall particles (the builder's regions named wall:<name>), else 0."""
+    is_wall = np.array([name.startswith("wall:") for name in particles.region_names], dtype=bool)
+    return is_wall[np.asarray(particles.region_id)].astype(np.int32) if particles.count else \
+        np.zeros(0, dtype=np.int32)
 
 
 def read_run_file(path: str | os.PathLike) -> Particles:

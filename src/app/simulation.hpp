@@ -57,7 +57,7 @@ Totals<Dim> totals(const ParticleSet<Dim>& p) {
 /// none.
 template <int Dim>
 std::string find_instability(const ParticleSet<Dim>& p, const Box<Dim>& box, double h_min, double h_max,
-                             bool has_pseudo_mass) {
+                             bool has_pseudo_mass, const EosTable& eos) {
   auto describe = [&](std::size_t k, const std::string& quantity, double value, const std::string& expected) {
     std::ostringstream msg;
     msg.precision(10);
@@ -73,8 +73,8 @@ std::string find_instability(const ParticleSet<Dim>& p, const Box<Dim>& box, dou
         return describe(k, "position[" + std::to_string(a) + "]", p.position[k][a], "left the open box");
       }
     }
-    if (!(p.internal_energy[k] > 0.0)) {
-      return describe(k, "internal_energy", p.internal_energy[k], "expected positive and finite");
+    if (!eos.valid_internal_energy(p.material_id[k], p.internal_energy[k])) {
+      return describe(k, "internal_energy", p.internal_energy[k], "invalid for the material's EoS");
     }
     if (!(p.smoothing_length[k] >= h_min && p.smoothing_length[k] <= h_max)) {
       return describe(k, "smoothing_length", p.smoothing_length[k], "outside [h_min, h_max]");
@@ -150,7 +150,11 @@ class Simulation {
         }
       }
     }
-    if (hydro_.integrated_pseudo_density()) {
+    if constexpr (requires { Method::density_by_continuity; }) {
+      // The continuity density starts from the run file's density (hydrostatic under gravity), else the sum.
+      if (!data_.has_density) estimate_density_with_mass_weights();
+      p.pseudo_density = p.density;
+    } else if (hydro_.integrated_pseudo_density()) {
       // The integrated y starts from its summed value (seed: y = 1 on the lattice).
       RunConfig summed = data_.config;
       summed.spsph_variant = "summed";
@@ -171,7 +175,7 @@ class Simulation {
       hydro_.sort_particles();
       integrator_.step(data_.particles, data_.box, dt);
       problem = find_instability(data_.particles, data_.box, hydro_.h_min(), hydro_.h_max(),
-                                 Method::evolves_pseudo_mass);
+                                 Method::evolves_pseudo_mass, hydro_.eos());
     } catch (const InstabilityError& e) {
       problem = e.what();
     }
@@ -328,6 +332,9 @@ class Simulation {
   }
 
   static std::string code_version_string() { return code_version; }
+  static constexpr bool constant_smoothing_length() {
+    return requires { Method::fixed_smoothing_length; };
+  }
 
   io::JsonObject run_json_common() const {
     io::JsonObject parameters;
@@ -346,6 +353,7 @@ class Simulation {
     json.add("scene", data_.scene_text)
         .add("run_file", options_.run_file)
         .add("method", std::string(Method::name))
+        .add("smoothing_length", std::string(constant_smoothing_length() ? "constant" : "adaptive"))
         .add("kernel", std::string(Kernel::name))
         .add("dimension", static_cast<std::int64_t>(Dim))
         .add("parameters", parameters)

@@ -38,6 +38,11 @@ struct RunConfig {
   double dt_min = 0.0;
   int grad_h = 1;
   int threads = 0;
+  double gravity_x = 0.0;
+  double gravity_y = 0.0;
+  double gravity_z = 0.0;
+  double wcsph_delta = 0.1;
+  std::string wall_slip = "no_slip";
   std::vector<Material> materials{Material{}};
 };
 
@@ -73,6 +78,11 @@ void for_each_parameter(Config& c, F&& f) {
   f("dt_min", c.dt_min, "time-step floor below which the run is unstable (0: 1e-9 end_time)");
   f("grad_h", c.grad_h, "1: include the grad-h correction terms, 0: omit them");
   f("threads", c.threads, "OpenMP threads (0: all cores)");
+  f("gravity_x", c.gravity_x, "uniform gravitational acceleration, x component");
+  f("gravity_y", c.gravity_y, "uniform gravitational acceleration, y component");
+  f("gravity_z", c.gravity_z, "uniform gravitational acceleration, z component");
+  f("wcsph_delta", c.wcsph_delta, "WCSPH delta-SPH density diffusion delta (Antuono et al. 2010; 0: off)");
+  f("wall_slip", c.wall_slip, "wall boundary particles: no_slip or free_slip (Adami, Hu & Adams 2012)");
 }
 
 }  // namespace spsph

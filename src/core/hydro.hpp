@@ -22,6 +22,7 @@
 #include "methods/pair.hpp"
 #include "neighbours/cell_list.hpp"
 #include "physics/viscosity.hpp"
+#include "physics/walls.hpp"
 
 namespace spsph {
 
@@ -49,6 +50,12 @@ inline MethodParameters method_parameters(const RunConfig& c) {
                      c.spsph_variant + "'");
   }
   m.grad_h = c.grad_h != 0;
+  m.gravity = {c.gravity_x, c.gravity_y, c.gravity_z};
+  m.density_diffusion_delta = c.wcsph_delta;
+  if (c.wall_slip != "no_slip" && c.wall_slip != "free_slip") {
+    throw InputError("parameter wall_slip: expected no_slip or free_slip, got '" + c.wall_slip + "'");
+  }
+  m.no_slip_walls = c.wall_slip == "no_slip";
   return m;
 }
 
@@ -98,6 +105,7 @@ class Hydro {
   [[nodiscard]] double h_min() const { return h_min_; }
   [[nodiscard]] double h_max() const { return h_max_; }
   [[nodiscard]] bool integrated_pseudo_density() const {
+    if constexpr (requires { Method::density_by_continuity; }) return true;
     return Method::integrates_pseudo_density &&
            parameters_.spsph_variant == MethodParameters::SpsphVariant::integrated;
   }
@@ -153,7 +161,10 @@ class Hydro {
             << h_min_ << ", " << h_max_ << "] (h = " << p_.smoothing_length[k] << ")";
         throw InstabilityError(msg.str());
       }
-      if (needed == 0.0) return;
+      if (needed == 0.0) {
+        walls::extrapolate_wall_states<Dim, Kernel>(p_, box_, cells_, eos_, parameters_);
+        return;
+      }
       cell_size = needed * 1.1;
     }
     throw InstabilityError("smoothing length iteration did not converge within 8 neighbour-grid rebuilds");
@@ -198,6 +209,7 @@ class Hydro {
       p_.signal_velocity[k] = acc.signal_velocity;
       p_.diffusion_coefficient[k] = acc.diffusion_coefficient;
     }
+    walls::finish_forces(p_, parameters_);
   }
 
   /// Sums of the density pass for particle i at smoothing length h (reads only positions, velocities, x).
@@ -248,6 +260,12 @@ class Hydro {
     const auto k = static_cast<std::size_t>(i);
     const double target = std::pow(config_.eta, Dim);
     double h = p_.smoothing_length[k];
+    if constexpr (requires { Method::fixed_smoothing_length; }) {
+      const double support = Kernel::template support<Dim>(h);
+      if (support > cell_size) return support;
+      density_end(i, density_sums(i, h));
+      return 0.0;
+    }
     double h_low = 0.0;
     double h_high = std::numeric_limits<double>::infinity();
     for (int iteration = 0; iteration < 100; ++iteration) {

@@ -17,6 +17,9 @@ using Vec = Eigen::Matrix<double, Dim, 1>;
 /// The state of every particle. Fields marked "state" are integrated in time and define the run;
 /// fields marked "derived" are recomputed from the state by the density and force passes but are
 /// stored in checkpoints as well, so that a restart continues bit for bit.
+/// Values of ParticleSet::particle_kind (/PartType0/ParticleKind in the run file).
+enum ParticleKind : std::int32_t { fluid_particle = 0, wall_particle = 1 };
+
 template <int Dim>
 struct ParticleSet {
   // --- state ---------------------------------------------------------------------------------
@@ -29,6 +32,7 @@ struct ParticleSet {
   std::vector<double> pseudo_density;    // y (SPSPH); integrated in the continuity variant
   std::vector<std::int64_t> particle_id;
   std::vector<std::int32_t> material_id;
+  std::vector<std::int32_t> particle_kind;  // ParticleKind: fluid (0) or fixed wall (1)
 
   // --- time derivatives from the last force pass (needed by the next half kick) --------------
   std::vector<Vec<Dim>> acceleration;
@@ -49,17 +53,19 @@ struct ParticleSet {
   std::vector<double> diffusion_coefficient;  // max_j D_ij from the last force pass (SPSPH)
   std::vector<std::int32_t> neighbour_count;
   std::vector<std::int32_t> pressure_clamped;  // 1 where the EoS pressure was clamped this step
+  std::vector<Vec<Dim>> wall_velocity;          // wall particles: velocity seen by the viscous term
 
   [[nodiscard]] Index size() const { return static_cast<Index>(position.size()); }
+  [[nodiscard]] bool is_wall(std::size_t k) const { return particle_kind[k] == wall_particle; }
 
   /// Calls f(field) for every per-particle array, in a fixed order (used by resize and reorder).
   template <class F>
   void for_each_field(F&& f) {
     f(position), f(velocity), f(mass), f(internal_energy), f(smoothing_length), f(pseudo_mass),
-        f(pseudo_density), f(particle_id), f(material_id), f(acceleration), f(internal_energy_rate),
+        f(pseudo_density), f(particle_id), f(material_id), f(particle_kind), f(acceleration), f(internal_energy_rate),
         f(pseudo_mass_rate), f(pseudo_density_rate), f(density), f(pressure), f(sound_speed),
         f(number_density), f(grad_h_term), f(velocity_divergence), f(velocity_curl), f(balsara),
-        f(signal_velocity), f(diffusion_coefficient), f(neighbour_count), f(pressure_clamped);
+        f(signal_velocity), f(diffusion_coefficient), f(neighbour_count), f(pressure_clamped), f(wall_velocity);
   }
 
   void resize(Index n) {

@@ -33,7 +33,8 @@ double time_step(const ParticleSet<Dim>& p, const RunConfig& config) {
 /// One KDK step of length dt (the Gadget-2 scheme, Springel 2005, MNRAS 364, 1105):
 ///   v_half = v + a dt/2;  x += v_half dt;  forces at x with v_pred = v_half + a dt/2;
 ///   v = v_half + a_new dt/2, and likewise u, Z and (integrated variant) y.
-/// h is predicted with dh/dt = -(h/D) div v before the density pass.
+/// h is predicted with dh/dt = -(h/D) div v before the density pass (not for constant-h methods); wall
+/// particles are not moved.
 template <class Method, int Dim, class Kernel>
 class Leapfrog {
  public:
@@ -51,6 +52,7 @@ class Leapfrog {
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) {
       const auto k = static_cast<std::size_t>(i);
+      if (p.is_wall(k)) continue;  // fixed boundary particles (src/physics/walls.hpp)
       velocity_half_[k] = p.velocity[k] + half * p.acceleration[k];
       energy_half_[k] = p.internal_energy[k] + half * p.internal_energy_rate[k];
       p.position[k] += dt * velocity_half_[k];
@@ -65,15 +67,18 @@ class Leapfrog {
         pseudo_density_half_[k] = p.pseudo_density[k] + half * p.pseudo_density_rate[k];
         p.pseudo_density[k] = pseudo_density_half_[k] + half * p.pseudo_density_rate[k];
       }
-      const double growth = std::clamp(-p.velocity_divergence[k] * dt / Dim, -0.2, 0.2);
-      p.smoothing_length[k] =
-          std::clamp(p.smoothing_length[k] * std::exp(growth), hydro_.h_min(), hydro_.h_max());
+      if constexpr (!requires { Method::fixed_smoothing_length; }) {
+        const double growth = std::clamp(-p.velocity_divergence[k] * dt / Dim, -0.2, 0.2);
+        p.smoothing_length[k] =
+            std::clamp(p.smoothing_length[k] * std::exp(growth), hydro_.h_min(), hydro_.h_max());
+      }
     }
     hydro_.compute_density();
     hydro_.compute_forces();
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) {
       const auto k = static_cast<std::size_t>(i);
+      if (p.is_wall(k)) continue;
       p.velocity[k] = velocity_half_[k] + half * p.acceleration[k];
       p.internal_energy[k] = energy_half_[k] + half * p.internal_energy_rate[k];
       if constexpr (Method::evolves_pseudo_mass) {

@@ -515,8 +515,8 @@ void check_unique_ids(const Source& source, const std::vector<std::int64_t>& ids
 }
 
 /// Fails at the first value not satisfying `valid`; `expected` says what was expected.
-template <class Valid>
-void check_values(const Source& source, const std::string& label, const std::vector<double>& values,
+template <class Value, class Valid>
+void check_values(const Source& source, const std::string& label, const std::vector<Value>& values,
                   Valid valid, const std::string& quantity, const std::string& expected) {
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (!valid(values[i])) {
@@ -585,6 +585,14 @@ void read_particles(const Source& source, hid_t file, const std::optional<Checkp
   }
   if (auto density = read_table<double>(source, at, "Density", scalar_shape(), n, false)) {
     particles.density = std::move(density->values);
+    data.has_density = true;
+  }
+  if (auto kinds = read_table<std::int32_t>(source, at, "ParticleKind", scalar_shape(), n, false)) {
+    particles.particle_kind = std::move(kinds->values);
+    check_values(
+        source, "/PartType0/ParticleKind", particles.particle_kind,
+        [](std::int32_t kind) { return kind == fluid_particle || kind == wall_particle; }, "kind",
+        "0 (fluid) or 1 (wall)");
   }
   check_inside_box(source, is_checkpoint, data);
 }
@@ -850,6 +858,7 @@ void write_particles(const Target& target, const Location& file, const ParticleS
   write_field(target, at, "MaterialIDs", p.material_id, n);
   write_field(target, at, "PseudoMass", p.pseudo_mass, n);
   write_field(target, at, "Density", p.density, n);
+  write_field(target, at, "ParticleKind", p.particle_kind, n);
 }
 
 void write_materials(const Target& target, const Location& file, const std::vector<Material>& materials) {

@@ -30,6 +30,7 @@ struct RunData {
   RunState state;
   bool has_pseudo_mass = false;  // /PartType0/PseudoMass present
   bool has_smoothing_length = false;
+  bool has_density = false;  // /PartType0/Density present
   std::string scene_text;  // /Provenance scene, empty when absent
 };
 

@@ -1,6 +1,7 @@
 // What the generic driver hands to a method's per-pair and per-particle functions.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "core/config.hpp"
@@ -28,6 +29,9 @@ struct MethodParameters {
   double diffusion_alpha = 0.0;
   enum class SpsphVariant { summed, integrated, printed_sign } spsph_variant = SpsphVariant::summed;
   bool grad_h = true;
+  std::array<double, 3> gravity{};      // uniform g (gravity_x, gravity_y, gravity_z)
+  double density_diffusion_delta = 0.1;  // WCSPH delta-SPH delta
+  bool no_slip_walls = true;             // wall_slip = no_slip
 };
 
 /// Read-only view of what the force pass needs: particles plus the volume weights x_i.

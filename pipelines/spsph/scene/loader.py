@@ -22,7 +22,7 @@ from .model import Atmosphere, Domain, Face, Field, Fields, Material, Region, Re
 
 SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
 
-METHODS = ("ssph", "disph", "spsph")
+METHODS = ("ssph", "disph", "spsph", "wcsph")
 VISCOSITY_SWITCHES = ("none", "balsara")
 SPSPH_VARIANTS = ("summed", "integrated", "printed_sign")
 BOUNDARY_KINDS = ("periodic", "open", "wall")
@@ -48,7 +48,7 @@ SECTION_KEYS: dict[str, tuple[str, ...]] = {
     "gravity": ("acceleration",),
     "atmosphere": ("density_ratio", "density", "pressure", "thickness", "material"),
     "method": ("name", "kernel", "eta", "neighbours", "cfl", "viscosity", "diffusion", "h_tolerance", "h_min",
-               "h_max", "dt_min", "grad_h", "threads"),
+               "h_max", "dt_min", "grad_h", "threads", "wall_slip", "wcsph_delta"),
     "method.viscosity": ("alpha", "beta", "switch"),
     "method.diffusion": ("alpha", "variant", "cfl"),
 }
@@ -334,6 +334,9 @@ class _SceneBuilder:
             raise SceneError(self.file, "region", "a scene needs at least one [[region]] to fill")
         walls = tuple(self._region(table, "wall") for table in self.top.tables("wall"))
         gravity = self._gravity()
+        if gravity is not None:
+            for axis in range(self.dimension):
+                parameters[f"gravity_{'xyz'[axis]}"] = float(gravity[axis])
         atmosphere = self._atmosphere()
         self._check_names(regions, walls, domain, atmosphere is not None)
         reference = self.top.raw("reference", {})
@@ -493,6 +496,12 @@ class _SceneBuilder:
                 parameters[name] = value
         if table.has("grad_h"):
             parameters["grad_h"] = int(table.boolean("grad_h", True))
+        wall_slip = table.string("wall_slip", None, ("no_slip", "free_slip"))
+        if wall_slip is not None:
+            parameters["wall_slip"] = wall_slip
+        delta = table.number("wcsph_delta", None, minimum=0.0)
+        if delta is not None:
+            parameters["wcsph_delta"] = delta
         threads = table.integer("threads", None, minimum=0)
         if threads is not None:
             parameters["threads"] = threads

@@ -1,0 +1,98 @@
+// Fixed wall boundary particles (ParticleKind wall) and uniform gravity: the hooks the driver calls after
+// its density pass (wall states from the fluid) and after its force pass (body force, walls held fixed).
+#pragma once
+
+#include <cmath>
+
+#include "core/box.hpp"
+#include "core/particles.hpp"
+#include "eos/eos.hpp"
+#include "methods/pair.hpp"
+#include "neighbours/cell_list.hpp"
+
+namespace spsph::walls {
+
+template <int Dim>
+Vec<Dim> gravity_vector(const MethodParameters& parameters) {
+  Vec<Dim> g;
+  for (int a = 0; a < Dim; ++a) g[a] = parameters.gravity[static_cast<std::size_t>(a)];
+  return g;
+}
+
+template <int Dim>
+bool has_walls(const ParticleSet<Dim>& p) {
+  for (std::size_t k = 0; k < p.particle_kind.size(); ++k) {
+    if (p.is_wall(k)) return true;
+  }
+  return false;
+}
+
+/// Wall states from the fluid within each wall particle's support (Adami, Hu & Adams 2012, J. Comput. Phys.
+/// 231, 7057):
+///   P_w = [sum_f P_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf] / sum_f W_wf   (eq. 27; fixed walls: a_w = 0)
+///   rho_w = rho(P_w) through the wall material's EoS where it is barotropic (eq. 28)
+///   v~_w = 2 v_w - sum_f v_f W_wf / sum_f W_wf   (eqs. 22-23; the no-slip velocity, for the viscous term)
+/// A wall particle with no fluid in reach keeps the state of the density pass.
+template <int Dim, class Kernel>
+void extrapolate_wall_states(ParticleSet<Dim>& p, const Box<Dim>& box, const CellList<Dim>& cells,
+                             const EosTable& eos, const MethodParameters& parameters) {
+  const Index n = p.size();
+  const Vec<Dim> g = gravity_vector<Dim>(parameters);
+#pragma omp parallel for schedule(dynamic, 64)
+  for (Index w = 0; w < n; ++w) {
+    const auto k = static_cast<std::size_t>(w);
+    if (!p.is_wall(k)) continue;
+    const Vec<Dim> r_w = p.position[k];
+    const double h = p.smoothing_length[k];
+    const double support = Kernel::template support<Dim>(h);
+    double weight = 0.0;
+    double pressure_sum = 0.0;
+    Vec<Dim> weighted_offset = Vec<Dim>::Zero();
+    Vec<Dim> velocity_sum = Vec<Dim>::Zero();
+    cells.for_each_candidate(r_w, [&](Index f) {
+      const auto l = static_cast<std::size_t>(f);
+      if (p.is_wall(l)) return;
+      const Vec<Dim> r_wf = box.separation(r_w, p.position[l]);
+      const double r = r_wf.norm();
+      if (r >= support) return;
+      const double w_wf = Kernel::template value<Dim>(r, h);
+      weight += w_wf;
+      pressure_sum += p.pressure[l] * w_wf;
+      weighted_offset += p.density[l] * w_wf * r_wf;
+      velocity_sum += p.velocity[l] * w_wf;
+    });
+    if (!(weight > 0.0)) {
+      p.wall_velocity[k] = p.velocity[k];
+      continue;
+    }
+    const double pressure = (pressure_sum + g.dot(weighted_offset)) / weight;
+    const int material = p.material_id[k];
+    if (const auto rho = eos.barotropic_density(material, pressure)) p.density[k] = *rho;
+    p.pressure[k] = pressure;
+    p.sound_speed[k] = eos.sound_speed(material, p.density[k], p.internal_energy[k]);
+    p.wall_velocity[k] = parameters.no_slip_walls ? Vec<Dim>(2.0 * p.velocity[k] - velocity_sum / weight)
+                                                  : Vec<Dim>(p.velocity[k]);
+  }
+}
+
+/// After the force pass: fluid particles feel uniform gravity g; wall particles are held fixed (no
+/// acceleration, no rates), so the integrator leaves them where they are.
+template <int Dim>
+void finish_forces(ParticleSet<Dim>& p, const MethodParameters& parameters) {
+  const Vec<Dim> g = gravity_vector<Dim>(parameters);
+  const Index n = p.size();
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (p.is_wall(k)) {
+      p.acceleration[k].setZero();
+      p.internal_energy_rate[k] = 0.0;
+      p.pseudo_mass_rate[k] = 0.0;
+      p.pseudo_density_rate[k] = 0.0;
+    } else {
+      p.acceleration[k] += g;  // dv/dt = ... + g
+    }
+  }
+}
+
+}  // namespace spsph::walls

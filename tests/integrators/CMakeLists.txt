@@ -1,0 +1,1 @@
+spsph_add_gtest(test_integrators test_gravity.cpp)
