@@ -7,9 +7,10 @@
 #include "methods/disph/disph.hpp"
 #include "methods/spsph/spsph.hpp"
 #include "methods/ssph/ssph.hpp"
+#include "methods/wcsph/wcsph.hpp"
 
 namespace spsph {
 
-using AllMethods = std::tuple<Ssph, Disph, Spsph>;
+using AllMethods = std::tuple<Ssph, Disph, Spsph, Wcsph>;
 
 }  // namespace spsph

@@ -48,6 +48,11 @@ TYPED_TEST(ConservationTest, MomentumToRoundOffAndEnergyWithinTimeStepError) {
   const auto box = testing_support::periodic_unit_box<2>();
   RunConfig config;
   config.diffusion_alpha = 0.1;
+  if constexpr (requires { Method::density_by_continuity; }) {
+    // As the simulation does without a run-file density: the integrated density starts from the sum.
+    Hydro<Ssph, 2, CubicSpline>(p, box, config).compute_density();
+    p.pseudo_density = p.density;
+  }
   Hydro<Method, 2, CubicSpline> hydro(p, box, config);
   Leapfrog<Method, 2, CubicSpline> leapfrog(hydro);
   hydro.compute_density();

@@ -23,6 +23,23 @@ TYPED_TEST(DensityTest, UniformLatticeDensityEqualsTheExactLatticeSum) {
   const auto box = testing_support::periodic_unit_box<D>();
   RunConfig config;
   config.h_tolerance = 1e-8;
+  if constexpr (requires { Method::density_by_continuity; }) {
+    // A continuity-density method takes rho from its integrated state, whatever the lattice sum: the
+    // density pass must return it exactly and keep its constant h; then it starts from the lattice sum.
+    std::vector<double> integrated(p.position.size());
+    for (std::size_t i = 0; i < integrated.size(); ++i) integrated[i] = rho0 * (1.0 + 1e-3 * static_cast<double>(i % 7));
+    p.pseudo_density = integrated;
+    const std::vector<double> h_before = p.smoothing_length;
+    Hydro<Method, D, CubicSpline>(p, box, config).compute_density();
+    for (std::size_t i = 0; i < integrated.size(); ++i) {
+      ASSERT_EQ(p.density[i], integrated[i]) << "particle " << i;
+      if constexpr (requires { Method::fixed_smoothing_length; }) {
+        ASSERT_EQ(p.smoothing_length[i], h_before[i]);
+      }
+    }
+    Hydro<Ssph, D, CubicSpline>(p, box, config).compute_density();
+    p.pseudo_density = p.density;
+  }
   Hydro<Method, D, CubicSpline> hydro(p, box, config);
   hydro.compute_density();
   const double target = std::pow(config.eta, D);
@@ -38,7 +55,8 @@ TYPED_TEST(DensityTest, UniformLatticeDensityEqualsTheExactLatticeSum) {
     // Every method's rho = m y / x reduces to the mass-weighted sum for uniform m, u and Z: only the
     // summation order differs, so agreement is to round-off (1e-12 relative).
     ASSERT_NEAR(p.density[i], rho_exact, 1e-12 * rho_exact) << "particle " << i;
-    // The smoothing length satisfies n_i h_i^D = eta^D to the requested tolerance.
+    // The smoothing length satisfies n_i h_i^D = eta^D to the requested tolerance (methods with a
+    // constant h keep the Ssph-converged h of the start above, so the same holds).
     ASSERT_NEAR(n_exact * std::pow(p.smoothing_length[i], D), target, 1e-7 * target);
   }
   // And the lattice sum itself is close to the continuum density: the M4 kernel's summation error on a
