@@ -1,0 +1,319 @@
+"""Free surfaces and liquids: the elliptical drop, the water column, the dam break and the gas disc in a thin
+atmosphere, run for every method with and without an atmosphere, scored against their references, and
+every outcome (failures included) recorded as one CSV row (the stability map's data).
+
+    from spsph.analysis import liquids
+    rows = liquids.run_matrix(output_root, cases=liquids.TEST_CASES)   # writes liquids.csv
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import frames, runfile, solver
+from ..scene import build_particles, load_scene
+
+SCENES = Path(__file__).resolve().parents[2] / "scenes"
+CSV_COLUMNS = ("case", "scene", "method", "atmosphere", "particles", "outcome", "failure", "message", "time",
+               "steps", "pressure_clamps", "wall_crossings", "atmosphere_escaped", "metric", "value", "reference",
+               "error", "tolerance", "within_tolerance", "wall_time_s")
+
+
+# -- references ------------------------------------------------------------------------------------------
+
+def elliptical_drop_reference(t_end: float, steps: int = 20000) -> tuple[float, float]:
+    """(a, p_c / rho) at t_end by RK4 of Monaghan's (1994) ODEs dA/dt = A^2 (a^4 - 1)/(a^4 + 1),
+    da/dt = -a A, A(0) = 100, a(0) = 1; p_c / rho = 1/2 a^2 (A^2 - dA/dt) (REFERENCES.md)."""
+    def rates(state: np.ndarray) -> np.ndarray:
+        big_a, a = state
+        return np.array([big_a**2 * (a**4 - 1.0) / (a**4 + 1.0), -a * big_a])
+
+    state = np.array([100.0, 1.0])
+    dt = t_end / steps
+    for _ in range(steps):
+        k1 = rates(state)
+        k2 = rates(state + 0.5 * dt * k1)
+        k3 = rates(state + 0.5 * dt * k2)
+        k4 = rates(state + dt * k3)
+        state = state + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    big_a, a = state
+    return float(a), float(0.5 * a**2 * (big_a**2 - rates(state)[0]))
+
+
+# -- cases -----------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Case:
+    """One scene at one resolution and time, with or without a thin atmosphere."""
+
+    name: str
+    scene: str
+    overrides: dict = field(default_factory=dict)
+    atmosphere_ratio: float | None = None  # thin-atmosphere density ratio; None: vacuum (no atmosphere)
+    atmosphere_pressure: float = 0.0
+
+
+def scene_with_atmosphere(case: Case, folder: Path) -> Path:
+    """The case's scene file, with an [atmosphere] table appended when it has one: an ideal gas (gamma 1.4)
+    of density ratio epsilon at the case's near-zero pressure, a shell as thick as the kernel support."""
+    source = (SCENES / f"{case.scene}.toml").read_text()
+    if case.atmosphere_ratio is not None:
+        source += ("\n[[material]]\nname = \"thin_air\"\neos = \"ideal_gas\"\ngamma = 1.4\n\n"
+                   f"[atmosphere]\nmaterial = \"thin_air\"\ndensity_ratio = {case.atmosphere_ratio!r}\n"
+                   f"pressure = {case.atmosphere_pressure!r}\n")
+        source = _name_materials(source)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{case.scene}.toml"
+    path.write_text(source)
+    return path
+
+
+def _name_materials(source: str) -> str:
+    """Regions, walls and domain walls of a one-material scene name it once a second material is added."""
+    first = re.search(r"\[\[material\]\]\s*\n\s*name\s*=\s*(\"[^\"]+\")", source)
+    if first is None:
+        return source
+    material = first.group(1)
+    source = re.sub(r"^(\[\[(?:region|wall)\]\])[^\n]*$", rf"\1\nmaterial = {material}", source, flags=re.M)
+    return re.sub(r"^\[domain\][^\n]*$", f"[domain]\nwall_material = {material}", source, count=1, flags=re.M)
+
+
+# -- failure detection and metrics -----------------------------------------------------------------------
+
+def classify_failure(info: dict) -> str:
+    """A short name for how a run ended: none, non_finite, smoothing_length, left_box, dt_floor,
+    volume_weight, no_run (bad input or crash) or other."""
+    outcome = info.get("outcome")
+    if outcome == "completed":
+        return "none"
+    message = str(info.get("message", ""))
+    for key, name in (("not finite", "non_finite"), ("nan", "non_finite"), ("smoothing length", "smoothing_length"),
+                      ("left the open box", "left_box"), ("time step", "dt_floor"),
+                      ("volume weight", "volume_weight"), ("expected positive", "non_positive")):
+        if key in message:
+            return name
+    return "no_run" if outcome == "no_run_json" else "other"
+
+
+def _max_pressure_clamps(run_dir: Path) -> int:
+    path = run_dir / "diagnostics.csv"
+    if not path.is_file():
+        return 0
+    with open(path) as stream:
+        values = [float(row["pressure_clamps"]) for row in csv.DictReader(stream) if row.get("pressure_clamps")]
+    return int(max(values, default=0.0))
+
+
+@dataclass
+class Frames:
+    """First and last frame of a run, with each particle's region name (by particle id)."""
+
+    first: dict
+    last: dict
+    last_time: float
+    region_of: dict  # particle id -> region name
+
+    def regions(self, frame: dict) -> np.ndarray:
+        return np.array([self.region_of[int(i)] for i in frame["particle_id"]])
+
+
+def _frames(run_dir: Path, particles) -> Frames | None:
+    try:
+        entries = frames.read_pvd(run_dir)
+    except (FileNotFoundError, ValueError):
+        return None
+    region_of = {int(pid): particles.region_names[int(rid)]
+                 for pid, rid in zip(particles.particle_id, particles.region_id)}
+    return Frames(frames.read_frame(entries[0].path), frames.read_frame(entries[-1].path), entries[-1].time,
+                  region_of)
+
+
+def _fluid_mask(names: np.ndarray) -> np.ndarray:
+    return np.array([not (n.startswith("wall:") or n == "atmosphere") for n in names])
+
+
+def wall_crossings(fr: Frames, lower: np.ndarray, upper: np.ndarray) -> int:
+    """Fluid particles outside the tank's inner faces [lower, upper] (x and the floor) in the last frame."""
+    names = fr.regions(fr.last)
+    fluid = fr.last["position"][_fluid_mask(names)]
+    outside = (fluid[:, 0] < lower[0]) | (fluid[:, 0] > upper[0]) | (fluid[:, 1] < lower[1])
+    return int(np.count_nonzero(outside))
+
+
+def atmosphere_escaped(fr: Frames, spacing: float) -> float:
+    """Fraction of atmosphere particles that moved more than 5 spacings from where they started."""
+    names_first = fr.regions(fr.first)
+    names_last = fr.regions(fr.last)
+    if not np.any(names_first == "atmosphere"):
+        return 0.0
+    start = {int(i): r for i, r, n in zip(fr.first["particle_id"], fr.first["position"], names_first)
+             if n == "atmosphere"}
+    moved = [np.linalg.norm(r - start[int(i)]) > 5.0 * spacing
+             for i, r, n in zip(fr.last["particle_id"], fr.last["position"], names_last) if n == "atmosphere"]
+    return float(np.mean(moved)) if moved else 0.0
+
+
+def elliptical_drop_metric(fr: Frames, _: dict) -> tuple[str, float, float]:
+    """a(t) = a(0) sqrt(<x^2>(t) / <x^2>(0)) over the liquid (a uniform ellipse has <x^2> = a^2 / 4)."""
+    x0 = fr.first["position"][_fluid_mask(fr.regions(fr.first)), 0]
+    x1 = fr.last["position"][_fluid_mask(fr.regions(fr.last)), 0]
+    value = math.sqrt(float(np.mean(x1**2)) / float(np.mean(x0**2)))
+    return "semi_axis_a", value, elliptical_drop_reference(fr.last_time)[0]
+
+
+def water_column_metric(fr: Frames, case_info: dict) -> tuple[str, float, float]:
+    """Mean |P - rho0 g (H - y)| / (rho0 g H) of the liquid below its top three layers (reference 0)."""
+    rho0, g, height, spacing = case_info["rho0"], case_info["g"], case_info["height"], case_info["spacing"]
+    mask = _fluid_mask(fr.regions(fr.last))
+    y = fr.last["position"][mask, 1]
+    pressure = fr.last["pressure"][mask]
+    deep = y < height - 3.0 * spacing
+    error = np.mean(np.abs(pressure[deep] - rho0 * g * (height - y[deep]))) / (rho0 * g * height)
+    return "hydrostatic_pressure_error", float(error), 0.0
+
+
+def dam_break_metric(fr: Frames, case_info: dict) -> tuple[str, float, float]:
+    """Surge front Z/a (the liquid's largest x over a) at the run's end against Martin & Moyce (1952),
+    interpolated at T = t sqrt(2 g / a)."""
+    a, g = case_info["a"], case_info["g"]
+    mask = _fluid_mask(fr.regions(fr.last))
+    front = float(np.max(fr.last["position"][mask, 0])) / a
+    data = np.array(case_info["surge_front"])
+    t_scaled = fr.last_time * math.sqrt(2.0 * g / a)
+    return "surge_front_z_over_a", front, float(np.interp(t_scaled, data[:, 0], data[:, 1]))
+
+
+def gas_disc_metric(fr: Frames, _: dict) -> tuple[str, float, float]:
+    """RMS of rho / 1 - 1 over the disc's particles: 0 when the interface stays sharp and the disc at rest."""
+    names = fr.regions(fr.last)
+    density = fr.last["density"][names == "disc"]
+    return "disc_density_rms_error", float(np.sqrt(np.mean((density - 1.0) ** 2))), 0.0
+
+
+METRICS = {"elliptical_drop": elliptical_drop_metric, "water_column": water_column_metric,
+           "dam_break": dam_break_metric, "gas_disc_in_thin_atmosphere": gas_disc_metric}
+# Tolerance of each metric (relative error for the drop and the dam break, absolute for the others).
+TOLERANCES = {"elliptical_drop": 0.01, "water_column": 0.05, "dam_break": 0.05, "gas_disc_in_thin_atmosphere": 0.1}
+
+
+def _case_info(scene) -> dict:
+    info = dict(scene.reference)
+    if scene.gravity is not None:
+        info["g"] = float(np.linalg.norm(scene.gravity))
+    info["spacing"] = scene.resolution.spacing
+    water = scene.materials[0].parameters
+    info["rho0"] = water.get("rho0", 1.0)
+    for region in scene.regions:
+        bounds = region.shape.bounds()
+        if bounds is not None and scene.name == "water_column":
+            info["height"] = float(bounds[1][1])
+    return info
+
+
+def run_case(case: Case, method: str, output_root: Path, threads: int = 1) -> dict:
+    """Builds, runs and scores one case with one method; never raises for a failing run."""
+    folder = output_root / case.name / method
+    scene = load_scene(scene_with_atmosphere(case, folder)).with_overrides({**case.overrides, "method.name": method})
+    particles = build_particles(scene, report=lambda _: None)
+    particles.parameters["threads"] = threads
+    runfile.write_run_file(folder / "run.h5", particles)
+    exit_code, info = solver.run(folder / "run.h5", folder, (), progress=False)
+    row = {"case": case.name, "scene": case.scene, "method": method,
+           "atmosphere": "vacuum" if case.atmosphere_ratio is None else f"{case.atmosphere_ratio:g}",
+           "particles": particles.count, "outcome": info.get("outcome", "unknown"),
+           "failure": classify_failure(info), "message": str(info.get("message", ""))[:200],
+           "time": info.get("time", ""), "steps": info.get("steps", ""),
+           "pressure_clamps": _max_pressure_clamps(folder), "wall_time_s": info.get("wall_time_s", "")}
+    fr = _frames(folder, particles)
+    tolerance = TOLERANCES[case.scene]
+    row.update(wall_crossings="", atmosphere_escaped="", metric="", value="", reference="", error="",
+               tolerance=tolerance, within_tolerance=False)
+    if fr is None:
+        return row
+    case_info = _case_info(scene)
+    if scene.walls or any(face.kind == "wall" for face in scene.domain.faces):
+        inner_lower = np.array(scene.domain.lower) if case.scene == "dam_break" else np.zeros(3)
+        inner_upper = np.array(scene.domain.upper) if case.scene == "dam_break" else np.array([1.0, 1.0, 0.0])
+        row["wall_crossings"] = wall_crossings(fr, inner_lower, inner_upper)
+    row["atmosphere_escaped"] = atmosphere_escaped(fr, scene.resolution.spacing)
+    name, value, reference = METRICS[case.scene](fr, case_info)
+    error = abs(value - reference) / abs(reference) if reference != 0.0 else abs(value)
+    finite = math.isfinite(value)
+    row.update(metric=name, value=value, reference=reference, error=error if finite else math.inf,
+               within_tolerance=bool(finite and error <= tolerance and row["failure"] == "none"
+                                     and not row["wall_crossings"]))
+    return row
+
+
+def run_matrix(output_root: Path, cases: tuple[Case, ...], methods: list[str] | None = None,
+               threads: int = 1) -> list[dict]:
+    """Every case with every method; writes <output_root>/liquids.csv (atomically) and returns its rows."""
+    methods = methods or solver.list_methods()
+    rows = [run_case(case, method, output_root, threads) for case in cases for method in methods]
+    output_root.mkdir(parents=True, exist_ok=True)
+    target = output_root / "liquids.csv"
+    temporary = target.with_name(target.name + ".tmp")
+    with open(temporary, "w", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=CSV_COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(temporary, target)
+    return rows
+
+
+def best(rows: list[dict], case: str) -> dict:
+    """The completed row of a case with the smallest metric error."""
+    candidates = [r for r in rows if r["case"] == case and r["failure"] == "none" and r["error"] != ""]
+    return min(candidates, key=lambda r: r["error"])
+
+
+# Tiny versions for the test suite (seconds each) and the fuller validation set. The atmosphere's pressure is
+# 0.1 epsilon rho0 c0^2 (near zero: 1e-4 of the liquid's stiffness at epsilon = 1e-3), so that its sound speed
+# stays 0.37 c0 whatever epsilon.
+_DROP_ATMOSPHERE_PRESSURE = 0.1 * 1e-3 * 1.0 * 1400.0**2
+_COLUMN = {"scene.output_interval": 0.25, "method.viscosity.alpha": 0.1}
+TEST_CASES = (
+    Case("elliptical_drop_vacuum", "elliptical_drop", {"resolution.spacing": 0.05}),
+    Case("elliptical_drop_atmosphere_1e-3", "elliptical_drop", {"resolution.spacing": 0.1}, 1e-3,
+         _DROP_ATMOSPHERE_PRESSURE),
+    Case("water_column_vacuum", "water_column", {"resolution.spacing": 0.1, "scene.end_time": 0.5, **_COLUMN}),
+    Case("dam_break_vacuum", "dam_break",
+         {"resolution.spacing": 0.0057, "scene.end_time": 0.05, "scene.output_interval": 0.025}),
+    Case("gas_disc_1e-3", "gas_disc_in_thin_atmosphere",
+         {"resolution.particles_per_unit_length": 24, "scene.end_time": 0.05, "scene.output_interval": 0.025}),
+    Case("gas_disc_1e-6", "gas_disc_in_thin_atmosphere",
+         {"resolution.particles_per_unit_length": 24, "define.contrast": 1e-6, "scene.end_time": 0.005,
+          "scene.output_interval": 0.0025}),
+)
+_DAM = {"scene.end_time": 0.161, "scene.output_interval": 0.0161}  # T = t sqrt(2 g / a) = 3 at t = 0.161 s
+VALIDATION_CASES = (
+    Case("elliptical_drop_vacuum", "elliptical_drop", {"resolution.spacing": 0.025}),
+    Case("elliptical_drop_atmosphere_1e-3", "elliptical_drop", {"resolution.spacing": 0.025}, 1e-3,
+         _DROP_ATMOSPHERE_PRESSURE),
+    Case("water_column_vacuum", "water_column", {"resolution.spacing": 0.05, "scene.end_time": 1.0, **_COLUMN}),
+    Case("water_column_atmosphere_1e-3", "water_column", {"resolution.spacing": 0.05, "scene.end_time": 1.0,
+                                                           **_COLUMN}, 1e-3, 0.1 * 1e-3 * 1000.0 * 44.29**2),
+    Case("dam_break_vacuum", "dam_break", {"resolution.spacing": 0.0028575, **_DAM}),
+    Case("dam_break_atmosphere_1e-3", "dam_break", {"resolution.spacing": 0.0028575, **_DAM}, 1e-3,
+         0.1 * 1e-3 * 1000.0 * 15.0**2),
+    Case("gas_disc_1e-3", "gas_disc_in_thin_atmosphere", {}),
+    Case("gas_disc_1e-6", "gas_disc_in_thin_atmosphere", {"define.contrast": 1e-6, "scene.end_time": 0.02,
+                                                          "scene.output_interval": 0.01}),
+)
+
+
+if __name__ == "__main__":
+    import sys
+
+    root = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("runs/liquids")
+    for result in run_matrix(root, TEST_CASES if "--quick" in sys.argv else VALIDATION_CASES):
+        print(",".join(str(result[key]) for key in ("case", "method", "outcome", "failure", "value", "reference",
+                                                    "error", "pressure_clamps", "wall_crossings",
+                                                    "atmosphere_escaped")))

@@ -1,0 +1,96 @@
+"""Free surfaces and liquids, small versions: every method on the elliptical drop, the water column, the dam
+break and the gas disc in a thin atmosphere; the best method is scored, every failure is a recorded row."""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+
+import pytest
+
+from spsph import solver
+from spsph.analysis import liquids
+
+pytestmark = pytest.mark.skipif(solver.SOLVER_ENVIRONMENT not in os.environ, reason="needs the built solver")
+
+
+def test_monaghan_reference_matches_references_md():
+    # REFERENCES.md (RK4): a = 0.69482, p_c/rho = 3066 at t = 0.0038; a = 0.51427, p_c/rho = 1222 at 0.0076.
+    # Printed to 5 digits (a) and 4 digits (p_c): half a unit of the last digit.
+    a, pressure = liquids.elliptical_drop_reference(0.0038)
+    assert a == pytest.approx(0.69482, abs=5e-6) and pressure == pytest.approx(3066.0, abs=0.5)
+    a, pressure = liquids.elliptical_drop_reference(0.0076)
+    assert a == pytest.approx(0.51427, abs=5e-6) and pressure == pytest.approx(1222.0, abs=0.5)
+
+
+@pytest.fixture(scope="module")
+def matrix(tmp_path_factory):
+    root = tmp_path_factory.mktemp("liquids")
+    rows = liquids.run_matrix(root, liquids.TEST_CASES)
+    return root, rows
+
+
+def test_every_case_and_method_is_a_recorded_row(matrix):
+    root, rows = matrix
+    methods = solver.list_methods()
+    with open(root / "liquids.csv") as stream:
+        written = list(csv.DictReader(stream))
+    assert len(written) == len(rows) == len(liquids.TEST_CASES) * len(methods)
+    assert {(r["case"], r["method"]) for r in written} == {(c.name, m) for c in liquids.TEST_CASES for m in methods}
+    for row in rows:
+        # The solver never crashed or refused the input: each run ended completed or detected as unstable,
+        # and an unstable run has a named failure and the solver's message.
+        assert row["outcome"] in ("completed", "unstable"), row
+        if row["outcome"] == "unstable":
+            assert row["failure"] not in ("none", "other", "no_run") and row["message"], row
+        else:
+            assert row["failure"] == "none"
+
+
+def test_disph_pressure_clamp_is_detected_on_liquids(matrix):
+    # DISPH needs P > 0; a Tait liquid at rest has P = 0 at its surface, so DISPH's clamp fires: the count is
+    # data, whatever the run's outcome.
+    _, rows = matrix
+    disph = [r for r in rows if r["method"] == "disph" and r["scene"] in ("elliptical_drop", "water_column")]
+    assert disph and all(r["pressure_clamps"] > 0 for r in disph)
+
+
+def _best(rows, case):
+    return liquids.best(rows, case)
+
+
+def test_elliptical_drop_best_method(matrix):
+    best = _best(matrix[1], "elliptical_drop_vacuum")
+    # At 20 particles per radius the best measured method (SSPH/SPSPH) is 6.7 % off Monaghan's a(0.0076) =
+    # 0.514 (the 1 % goal needs the validation resolution); 0.1 admits it, while ballistic motion (no
+    # pressure, a = 0.24) and a drop that does not deform (a = 1) are 50-95 % off.
+    assert best["error"] < 0.1, best
+
+
+def test_water_column_best_method(matrix):
+    best = _best(matrix[1], "water_column_vacuum")
+    # After 0.5 s at 10 particles per metre the best (WCSPH, 3 %) has settled to rho0 g (H - y) within 5 % of
+    # the bottom pressure on average; a column without gravity in the wall pressure is 5-7 % off at this time
+    # in the finer unit test, and an unsettled or collapsed one 50 % or more. No particle crossed a wall.
+    assert best["error"] < 0.05 and best["wall_crossings"] == 0, best
+
+
+def test_dam_break_best_method(matrix):
+    best = _best(matrix[1], "dam_break_vacuum")
+    # Surge front at T = 0.93 (t = 0.05 s) at a / 10: best (WCSPH) 4 % off Martin & Moyce's 1.28; 0.08 allows
+    # the experiments' own scatter (~5 %) and the coarse front, and rejects a column that did not move
+    # (Z/a = 1, 22 % off) and the summation methods' surge (1.66-1.76, 30-38 % off).
+    assert best["error"] < 0.08 and best["wall_crossings"] == 0, best
+
+
+@pytest.mark.parametrize("case", ["gas_disc_1e-3", "gas_disc_1e-6"])
+def test_gas_disc_stays_sharp_for_the_best_method(matrix, case):
+    rows = [r for r in matrix[1] if r["case"] == case]
+    best = _best(matrix[1], case)
+    # The disc's density stays within 2 % RMS of 1 for the best method (measured 0.5-0.8 %); a smeared
+    # interface (SSPH before it goes non-finite: 14 %) fails, and SPSPH is among those that hold it.
+    assert best["error"] < 0.02, best
+    spsph = next(r for r in rows if r["method"] == "spsph")
+    assert spsph["failure"] == "none" and spsph["error"] < 0.02, spsph
+    assert all(math.isfinite(r["error"]) for r in rows if r["failure"] == "none")
