@@ -254,18 +254,26 @@ def run_case(case: Case, method: str, output_root: Path, threads: int = 1) -> di
 
 def run_matrix(output_root: Path, cases: tuple[Case, ...], methods: list[str] | None = None,
                threads: int = 1) -> list[dict]:
-    """Every case with every method; writes <output_root>/liquids.csv (atomically) and returns its rows."""
+    """Every case with every method; rewrites <output_root>/liquids.csv (atomically) after each run, so that
+    a long matrix leaves its finished rows behind; returns the rows."""
     methods = methods or solver.list_methods()
-    rows = [run_case(case, method, output_root, threads) for case in cases for method in methods]
     output_root.mkdir(parents=True, exist_ok=True)
-    target = output_root / "liquids.csv"
+    rows: list[dict] = []
+    for case in cases:
+        for method in methods:
+            rows.append(run_case(case, method, output_root, threads))
+            write_csv(output_root / "liquids.csv", rows)
+    return rows
+
+
+def write_csv(target: Path, rows: list[dict]) -> None:
+    """The rows as CSV, written to a temporary name and renamed."""
     temporary = target.with_name(target.name + ".tmp")
     with open(temporary, "w", newline="") as stream:
         writer = csv.DictWriter(stream, fieldnames=CSV_COLUMNS)
         writer.writeheader()
         writer.writerows(rows)
     os.replace(temporary, target)
-    return rows
 
 
 def best(rows: list[dict], case: str) -> dict:
