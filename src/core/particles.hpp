@@ -53,7 +53,7 @@ struct ParticleSet {
   std::vector<double> diffusion_coefficient;  // max_j D_ij from the last force pass (SPSPH)
   std::vector<std::int32_t> neighbour_count;
   std::vector<std::int32_t> pressure_clamped;  // 1 where the EoS pressure was clamped this step
-  std::vector<Vec<Dim>> wall_velocity;          // wall particles: velocity seen by the viscous term
+  std::vector<Vec<Dim>> wall_velocity;         // wall particles: velocity seen by the viscous term
 
   [[nodiscard]] Index size() const { return static_cast<Index>(position.size()); }
   [[nodiscard]] bool is_wall(std::size_t k) const { return particle_kind[k] == wall_particle; }
@@ -62,10 +62,11 @@ struct ParticleSet {
   template <class F>
   void for_each_field(F&& f) {
     f(position), f(velocity), f(mass), f(internal_energy), f(smoothing_length), f(pseudo_mass),
-        f(pseudo_density), f(particle_id), f(material_id), f(particle_kind), f(acceleration), f(internal_energy_rate),
-        f(pseudo_mass_rate), f(pseudo_density_rate), f(density), f(pressure), f(sound_speed),
-        f(number_density), f(grad_h_term), f(velocity_divergence), f(velocity_curl), f(balsara),
-        f(signal_velocity), f(diffusion_coefficient), f(neighbour_count), f(pressure_clamped), f(wall_velocity);
+        f(pseudo_density), f(particle_id), f(material_id), f(particle_kind), f(acceleration),
+        f(internal_energy_rate), f(pseudo_mass_rate), f(pseudo_density_rate), f(density), f(pressure),
+        f(sound_speed), f(number_density), f(grad_h_term), f(velocity_divergence), f(velocity_curl),
+        f(balsara), f(signal_velocity), f(diffusion_coefficient), f(neighbour_count), f(pressure_clamped),
+        f(wall_velocity);
   }
 
   void resize(Index n) {

@@ -149,10 +149,14 @@ struct Tillotson {
 
 inline Tillotson Tillotson::preset(const std::string& material_name) {
   //                        rho0    a    b     A        B         u0      u_iv    u_cv   alpha beta
-  if (material_name == "iron") return {7800.0, 0.5, 1.5, 1.28e11, 1.05e11, 9.5e6, 2.4e6, 8.67e6, 5.0, 5.0, 0.0};
-  if (material_name == "granite") return {2680.0, 0.5, 1.3, 1.8e10, 1.8e10, 1.6e7, 3.5e6, 1.8e7, 5.0, 5.0, 0.0};
-  if (material_name == "basalt") return {2700.0, 0.5, 1.5, 2.67e10, 2.67e10, 4.87e8, 4.72e6, 1.82e7, 5.0, 5.0, 0.0};
-  if (material_name == "water") return {998.0, 0.7, 0.15, 2.18e9, 1.325e10, 7.0e6, 4.19e5, 2.69e6, 10.0, 5.0, 0.0};
+  if (material_name == "iron")
+    return {7800.0, 0.5, 1.5, 1.28e11, 1.05e11, 9.5e6, 2.4e6, 8.67e6, 5.0, 5.0, 0.0};
+  if (material_name == "granite")
+    return {2680.0, 0.5, 1.3, 1.8e10, 1.8e10, 1.6e7, 3.5e6, 1.8e7, 5.0, 5.0, 0.0};
+  if (material_name == "basalt")
+    return {2700.0, 0.5, 1.5, 2.67e10, 2.67e10, 4.87e8, 4.72e6, 1.82e7, 5.0, 5.0, 0.0};
+  if (material_name == "water")
+    return {998.0, 0.7, 0.15, 2.18e9, 1.325e10, 7.0e6, 4.19e5, 2.69e6, 10.0, 5.0, 0.0};
   throw InputError("tillotson preset '" + material_name + "': unknown (valid: granite, basalt, iron, water)");
 }
 
@@ -194,19 +198,19 @@ inline Eos make_eos(const Material& material) {
       return it->second;
     };
     const Tait tait{required("rho0"), required("c0"), param("gamma", 7.0), param("background_pressure", 0.0)};
-    if (!(tait.rho0 > 0.0) || !(tait.c0 > 0.0) || !(tait.gamma > 1.0) || !std::isfinite(tait.background_pressure)) {
-      throw InputError("material '" + material.name + "': tait needs rho0 > 0, c0 > 0, gamma > 1, got rho0 = " +
-                       std::to_string(tait.rho0) + ", c0 = " + std::to_string(tait.c0) +
-                       ", gamma = " + std::to_string(tait.gamma));
+    if (!(tait.rho0 > 0.0) || !(tait.c0 > 0.0) || !(tait.gamma > 1.0) ||
+        !std::isfinite(tait.background_pressure)) {
+      throw InputError("material '" + material.name +
+                       "': tait needs rho0 > 0, c0 > 0, gamma > 1, got rho0 = " + std::to_string(tait.rho0) +
+                       ", c0 = " + std::to_string(tait.c0) + ", gamma = " + std::to_string(tait.gamma));
     }
     return tait;
   }
   if (material.eos == Tillotson::name) {
     Tillotson t;
-    const std::pair<const char*, double*> fields[] = {{"rho0", &t.rho0}, {"a", &t.a},         {"b", &t.b},
-                                                      {"A", &t.A},       {"B", &t.B},         {"u0", &t.u0},
-                                                      {"u_iv", &t.u_iv}, {"u_cv", &t.u_cv},   {"alpha", &t.alpha},
-                                                      {"beta", &t.beta}};
+    const std::pair<const char*, double*> fields[] = {
+        {"rho0", &t.rho0}, {"a", &t.a},       {"b", &t.b},       {"A", &t.A},         {"B", &t.B},
+        {"u0", &t.u0},     {"u_iv", &t.u_iv}, {"u_cv", &t.u_cv}, {"alpha", &t.alpha}, {"beta", &t.beta}};
     for (const auto& [key, target] : fields) {
       auto it = material.parameters.find(key);
       if (it == material.parameters.end()) {

@@ -712,6 +712,10 @@ void read_checkpoint(const Source& source, const Location& at, RunData<Dim>& dat
   integers("neighbour_count", p.neighbour_count);
   integers("pressure_clamped", p.pressure_clamped);
   scalars("pseudo_density", p.pseudo_density);
+  if (has_link(at.id, "wall_velocity")) {
+    copy_vectors<Dim>(*read_table<double>(source, at, "wall_velocity", vector_shape(Dim), n, true),
+                      p.wall_velocity);
+  }
 
   RunState& state = data.state;
   state.time = read_number(source, at, "time");
@@ -913,6 +917,7 @@ void write_checkpoint_group(const Target& target, const Location& file, const Ru
   write_field(target, at, "neighbour_count", p.neighbour_count, n);
   write_field(target, at, "pressure_clamped", p.pressure_clamped, n);
   write_field(target, at, "pseudo_density", p.pseudo_density, n);
+  write_vectors<Dim>(target, at, "wall_velocity", p.wall_velocity, n, static_cast<std::size_t>(Dim));
 
   const RunState& state = data.state;
   write_scalar(target, at, "time", state.time);

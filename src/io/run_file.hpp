@@ -31,7 +31,7 @@ struct RunData {
   bool has_pseudo_mass = false;  // /PartType0/PseudoMass present
   bool has_smoothing_length = false;
   bool has_density = false;  // /PartType0/Density present
-  std::string scene_text;  // /Provenance scene, empty when absent
+  std::string scene_text;    // /Provenance scene, empty when absent
 };
 
 /// /Header attribute Dimension (1, 2 or 3; 3 when absent, as in SWIFT). Throws InputError.

@@ -29,7 +29,7 @@ struct MethodParameters {
   double diffusion_alpha = 0.0;
   enum class SpsphVariant { summed, integrated, printed_sign } spsph_variant = SpsphVariant::summed;
   bool grad_h = true;
-  std::array<double, 3> gravity{};      // uniform g (gravity_x, gravity_y, gravity_z)
+  std::array<double, 3> gravity{};       // uniform g (gravity_x, gravity_y, gravity_z)
   double density_diffusion_delta = 0.1;  // WCSPH delta-SPH delta
   bool no_slip_walls = true;             // wall_slip = no_slip
 };

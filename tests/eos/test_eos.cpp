@@ -53,8 +53,16 @@ TEST(Eos, TaitByHand) {
 
 Material granite(double p_min) {
   const Tillotson t = Tillotson::preset("granite");
-  return material("tillotson", {{"rho0", t.rho0}, {"a", t.a}, {"b", t.b}, {"A", t.A}, {"B", t.B}, {"u0", t.u0},
-                                {"u_iv", t.u_iv}, {"u_cv", t.u_cv}, {"alpha", t.alpha}, {"beta", t.beta},
+  return material("tillotson", {{"rho0", t.rho0},
+                                {"a", t.a},
+                                {"b", t.b},
+                                {"A", t.A},
+                                {"B", t.B},
+                                {"u0", t.u0},
+                                {"u_iv", t.u_iv},
+                                {"u_cv", t.u_cv},
+                                {"alpha", t.alpha},
+                                {"beta", t.beta},
                                 {"p_min", p_min}});
 }
 
@@ -103,7 +111,8 @@ TEST(Eos, TillotsonGraniteByHandInEveryBranch) {
 }
 
 TEST(Eos, TillotsonPresetsMatchReferences) {
-  // REFERENCES.md table (SI), one column per preset spot-checked, and the u0 of iron (not the older 1000x table)
+  // REFERENCES.md table (SI), one column per preset spot-checked, and the u0 of iron (not the older 1000x
+  // table)
   EXPECT_DOUBLE_EQ(Tillotson::preset("iron").u0, 9.5e6);
   EXPECT_DOUBLE_EQ(Tillotson::preset("basalt").u0, 4.87e8);
   EXPECT_DOUBLE_EQ(Tillotson::preset("water").alpha, 10.0);

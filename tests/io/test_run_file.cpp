@@ -516,6 +516,32 @@ INSTANTIATE_TEST_SUITE_P(
                    {"/Header attribute NumPart_Total", "counts 5"}}),
     [](const ::testing::TestParamInfo<BadRunFile>& param_info) { return param_info.param.name; });
 
+TEST(RunFile, ParticleKindFlagsWallsAndRejectsOtherValues) {
+  const ScratchDirectory scratch;
+  const std::string good = scratch.file("kinds.h5");
+  RunFileSpec spec;
+  spec.extra = [](hid_t file) {
+    const Id particles(H5Gopen2(file, "PartType0", H5P_DEFAULT), H5Gclose);
+    write_dataset(particles, "ParticleKind", std::vector<std::int32_t>{0, 1, 0, 1}, {4});
+  };
+  write_run_file(good, spec);
+  const auto data = read_run_file<2>(good, RunConfig{});
+  EXPECT_EQ(data.particles.particle_kind, (std::vector<std::int32_t>{0, 1, 0, 1}));
+  const std::string bad = scratch.file("bad_kinds.h5");
+  spec.extra = [](hid_t file) {
+    const Id particles(H5Gopen2(file, "PartType0", H5P_DEFAULT), H5Gclose);
+    write_dataset(particles, "ParticleKind", std::vector<std::int32_t>{0, 2, 0, 0}, {4});
+  };
+  write_run_file(bad, spec);
+  try {
+    (void)read_run_file<2>(bad, RunConfig{});
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("/PartType0/ParticleKind"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("0 (fluid) or 1 (wall)"), std::string::npos) << error.what();
+  }
+}
+
 TEST(RunFileErrors, FloatingPointParticleIds) {
   const ScratchDirectory scratch;
   const std::string path = scratch.file("float_ids.h5");
@@ -540,7 +566,7 @@ TEST(RunFileErrors, FloatingPointParticleIds) {
 // ------------------------------------------------------------------------------------------------
 
 /// Field names in ParticleSet::for_each_field order (for failure messages).
-constexpr std::array<const char*, 25> field_names{"position",
+constexpr std::array<const char*, 27> field_names{"position",
                                                   "velocity",
                                                   "mass",
                                                   "internal_energy",
@@ -549,6 +575,7 @@ constexpr std::array<const char*, 25> field_names{"position",
                                                   "pseudo_density",
                                                   "particle_id",
                                                   "material_id",
+                                                  "particle_kind",
                                                   "acceleration",
                                                   "internal_energy_rate",
                                                   "pseudo_mass_rate",
@@ -564,7 +591,8 @@ constexpr std::array<const char*, 25> field_names{"position",
                                                   "signal_velocity",
                                                   "diffusion_coefficient",
                                                   "neighbour_count",
-                                                  "pressure_clamped"};
+                                                  "pressure_clamped",
+                                                  "wall_velocity"};
 
 /// The bytes of every field, in for_each_field order: equal bytes mean a bit-identical restart.
 template <int Dim>

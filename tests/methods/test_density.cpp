@@ -27,7 +27,8 @@ TYPED_TEST(DensityTest, UniformLatticeDensityEqualsTheExactLatticeSum) {
     // A continuity-density method takes rho from its integrated state, whatever the lattice sum: the
     // density pass must return it exactly and keep its constant h; then it starts from the lattice sum.
     std::vector<double> integrated(p.position.size());
-    for (std::size_t i = 0; i < integrated.size(); ++i) integrated[i] = rho0 * (1.0 + 1e-3 * static_cast<double>(i % 7));
+    for (std::size_t i = 0; i < integrated.size(); ++i)
+      integrated[i] = rho0 * (1.0 + 1e-3 * static_cast<double>(i % 7));
     p.pseudo_density = integrated;
     const std::vector<double> h_before = p.smoothing_length;
     Hydro<Method, D, CubicSpline>(p, box, config).compute_density();

@@ -74,9 +74,10 @@ class WallTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(WallTest, SettlingColumnStaysInsideAndBecomesHydrostatic) {
   const Settled s = settle(GetParam(), 0.4);
-  std::printf("[ measured ] %s: crossing %.3g m, mean |P - P_hydro| / (rho0 g H) %.4f, max |v| %.4f m/s, "
-              "surface drift %.3g m\n",
-              GetParam().c_str(), s.worst_crossing, s.mean_pressure_error, s.max_speed, s.surface_drift);
+  std::printf(
+      "[ measured ] %s: crossing %.3g m, mean |P - P_hydro| / (rho0 g H) %.4f, max |v| %.4f m/s, "
+      "surface drift %.3g m\n",
+      GetParam().c_str(), s.worst_crossing, s.mean_pressure_error, s.max_speed, s.surface_drift);
   // No fluid particle reaches a wall face (they start dx/2 = 5 mm inside it).
   EXPECT_EQ(s.worst_crossing, 0.0);
   // After 0.4 s (40 acoustic crossings H/c0, ~3 gravity times sqrt(H/g)) the pressure below the top three

@@ -62,10 +62,11 @@ def _best(rows, case):
 
 def test_elliptical_drop_best_method(matrix):
     best = _best(matrix[1], "elliptical_drop_vacuum")
-    # At 20 particles per radius the best measured method (SSPH/SPSPH) is 6.7 % off Monaghan's a(0.0076) =
-    # 0.514 (the 1 % goal needs the validation resolution); 0.1 admits it, while ballistic motion (no
-    # pressure, a = 0.24) and a drop that does not deform (a = 1) are 50-95 % off.
-    assert best["error"] < 0.1, best
+    # At 20 particles per radius (eta = 2) the best measured method (WCSPH) is 2.2 % off Monaghan's a(0.0076)
+    # = 0.514 (the 1 % goal needs the validation resolution); 0.04 admits it, while the summation methods'
+    # surface tension leaves SSPH/SPSPH at 6 %, ballistic motion (no pressure) gives a = 0.24 and a drop that
+    # does not deform a = 1 (50-95 % off).
+    assert best["error"] < 0.04, best
 
 
 def test_water_column_best_method(matrix):

@@ -10,12 +10,12 @@
 namespace spsph::testing_support {
 
 struct Column {
-  int nx = 10;                  // fluid particles across
-  int ny = 20;                  // fluid particles up
-  int layers = 3;               // wall layers (cover the kernel support 2.3 dx at eta = 1.2348)
-  double dx = 0.01;             // lattice spacing [m]
-  double rho0 = 1000.0;         // [kg/m^3]
-  double g = 9.81;              // [m/s^2], along -y
+  int nx = 10;           // fluid particles across
+  int ny = 20;           // fluid particles up
+  int layers = 3;        // wall layers (cover the kernel support 2.3 dx at eta = 1.2348)
+  double dx = 0.01;      // lattice spacing [m]
+  double rho0 = 1000.0;  // [kg/m^3]
+  double g = 9.81;       // [m/s^2], along -y
   double eta = 1.2348;
   [[nodiscard]] double width() const { return nx * dx; }
   [[nodiscard]] double height() const { return ny * dx; }

@@ -31,9 +31,9 @@ struct Wcsph {
   }
 
   /// One pair, with the mean kernel gradient gradW_ij = (gradW(h_i) + gradW(h_j)) / 2:
-  ///   dv_i/dt = -sum_j m_j [(P_i + P_j) / (rho_i rho_j) + Pi_ij] gradW_ij   (Dominguez et al. 2022, sec. 2, momentum)
-  ///   du_i/dt = 1/2 sum_j m_j [(P_i + P_j) / (rho_i rho_j) + Pi_ij] v_ij . gradW_ij (the matching energy)
-  ///   drho_i/dt = rho_i sum_j (m_j / rho_j) v_ij . gradW_ij + delta-SPH term   (ibid., continuity)
+  ///   dv_i/dt = -sum_j m_j [(P_i + P_j) / (rho_i rho_j) + Pi_ij] gradW_ij   (Dominguez et al. 2022, sec. 2,
+  ///   momentum) du_i/dt = 1/2 sum_j m_j [(P_i + P_j) / (rho_i rho_j) + Pi_ij] v_ij . gradW_ij (the matching
+  ///   energy) drho_i/dt = rho_i sum_j (m_j / rho_j) v_ij . gradW_ij + delta-SPH term   (ibid., continuity)
   template <int Dim>
   static void force_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
     const auto& p = view.particles;
@@ -57,9 +57,9 @@ struct Wcsph {
         std::max(acc.signal_velocity, p.sound_speed[i] + p.sound_speed[j] - prm.viscosity_beta * mu_signal);
 
     // Artificial viscosity Pi_ij = -alpha c_ij mu_ij / rho_ij, mu_ij = h_ij v_ij . r_ij / (r^2 + 0.01 h^2)
-    // where v_ij . r_ij < 0 (Monaghan 1992, Annu. Rev. Astron. Astrophys. 30, 543, sec. 4, as in DualSPHysics).
-    // Against a wall the viscous term sees the wall's no-slip velocity (Adami et al. 2012, eq. 23), and
-    // free-slip walls have none.
+    // where v_ij . r_ij < 0 (Monaghan 1992, Annu. Rev. Astron. Astrophys. 30, 543, sec. 4, as in
+    // DualSPHysics). Against a wall the viscous term sees the wall's no-slip velocity (Adami et al. 2012, eq.
+    // 23), and free-slip walls have none.
     double pi_ij = 0.0;
     const Vec<Dim> v_viscous = wall_j ? Vec<Dim>(p.velocity[i] - p.wall_velocity[j]) : v_ij;
     const double v_dot_r_viscous = v_viscous.dot(g.r_ij);
@@ -77,20 +77,22 @@ struct Wcsph {
   }
 
   /// delta-SPH density diffusion between fluid particles (Molteni & Colagrossi 2009, Comput. Phys. Commun.
-  /// 180, 861, the diffusive term psi_ij; delta h c as Antuono et al. 2010, Comput. Phys. Commun. 181, 532) with the hydrostatic
-  /// part removed (Fourtakas et al. 2019, Comput. Fluids 190, 346):
+  /// 180, 861, the diffusive term psi_ij; delta h c as Antuono et al. 2010, Comput. Phys. Commun. 181, 532)
+  /// with the hydrostatic part removed (Fourtakas et al. 2019, Comput. Fluids 190, 346):
   ///   D_i = 2 delta h c sum_j (rho_j - rho_i - rho^H_ji) (r_ji . gradW_ij) / (r^2 + 0.01 h^2) m_j / rho_j
   ///   rho^H_ji = rho_ij g . (r_j - r_i) / c_ij^2, the hydrostatic density difference (Fourtakas et al. use
   ///   the Tait form rho0 [(1 + rho0 g z_ji / B)^(1/gamma) - 1]; to first order in r_ij both are this one,
   ///   which holds for any barotropic EoS: drho = rho g . dr / c^2)
   template <int Dim>
-  static double density_diffusion_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, const Vec<Dim>& grad_w,
-                                       double h_ij, double c_ij, double rho_mean, double r2_regular) {
+  static double density_diffusion_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                       const Vec<Dim>& grad_w, double h_ij, double c_ij, double rho_mean,
+                                       double r2_regular) {
     const auto& p = view.particles;
     const auto i = static_cast<std::size_t>(g.i);
     const auto j = static_cast<std::size_t>(g.j);
     double g_dot_r_ji = 0.0;
-    for (int a = 0; a < Dim; ++a) g_dot_r_ji -= view.parameters.gravity[static_cast<std::size_t>(a)] * g.r_ij[a];
+    for (int a = 0; a < Dim; ++a)
+      g_dot_r_ji -= view.parameters.gravity[static_cast<std::size_t>(a)] * g.r_ij[a];
     const double hydrostatic = rho_mean * g_dot_r_ji / (c_ij * c_ij);
     const double difference = p.density[j] - p.density[i] - hydrostatic;
     return 2.0 * view.parameters.density_diffusion_delta * h_ij * c_ij * difference * (-g.r_ij.dot(grad_w)) /
