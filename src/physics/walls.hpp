@@ -19,14 +19,6 @@ Vec<Dim> gravity_vector(const MethodParameters& parameters) {
   return g;
 }
 
-template <int Dim>
-bool has_walls(const ParticleSet<Dim>& p) {
-  for (std::size_t k = 0; k < p.particle_kind.size(); ++k) {
-    if (p.is_wall(k)) return true;
-  }
-  return false;
-}
-
 /// Wall states from the fluid within each wall particle's support (Adami, Hu & Adams 2012, J. Comput. Phys.
 /// 231, 7057):
 ///   P_w = [sum_f P_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf] / sum_f W_wf   (eq. 27; fixed walls: a_w = 0)
