@@ -30,7 +30,8 @@ struct RunData {
   RunState state;
   bool has_pseudo_mass = false;  // /PartType0/PseudoMass present
   bool has_smoothing_length = false;
-  std::string scene_text;  // /Provenance scene, empty when absent
+  bool has_density = false;  // /PartType0/Density present
+  std::string scene_text;    // /Provenance scene, empty when absent
 };
 
 /// /Header attribute Dimension (1, 2 or 3; 3 when absent, as in SWIFT). Throws InputError.
