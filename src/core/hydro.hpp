@@ -298,7 +298,8 @@ class Hydro {
     if constexpr (requires { Method::fixed_smoothing_length; }) {
       const double support = Kernel::template support<Dim>(h);
       if (support > cell_size) return support;
-      density_end(i, density_sums(i, h));
+      gather_candidates(i, support, candidates);
+      density_end(i, density_sums(i, h, candidates));
       return 0.0;
     }
     double h_low = 0.0;
