@@ -11,6 +11,7 @@ endif()
 
 option(SPSPH_WERROR "Treat warnings as errors" ON)
 option(SPSPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SPSPH_FUZZ "Build tests/fuzz as libFuzzer targets (needs clang++; pipelines/bootstrap fuzz)" OFF)
 option(SPSPH_BUILD_TESTS "Build the tests" ON)
 option(SPSPH_BUILD_BENCH "Build the benchmarks" ON)
 
@@ -27,6 +28,15 @@ target_compile_options(spsph_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshado
                        $<$<BOOL:${SPSPH_WERROR}>:-Werror>)
 if(SPSPH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(SPSPH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SPSPH_FUZZ needs clang++ (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

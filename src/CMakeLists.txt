@@ -12,10 +12,15 @@ target_include_directories(spsph_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_C
 target_link_libraries(spsph_io PUBLIC Eigen3::Eigen hdf5::hdf5 ${VTK_LIBRARIES} PRIVATE spsph_warnings)
 vtk_module_autoinit(TARGETS spsph_io MODULES ${VTK_LIBRARIES})
 
+# The command line and parameter table alone (also linked by the parameter fuzzer, tests/fuzz).
+add_library(spsph_command_line STATIC app/command_line.cpp)
+target_include_directories(spsph_command_line PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(spsph_command_line PRIVATE spsph_warnings)
+
 # The driver, instantiated per dimension in its own translation unit (methods x kernels inside).
 add_library(spsph_core STATIC app/simulation_1d.cpp app/simulation_2d.cpp app/simulation_3d.cpp app/cli.cpp)
 target_include_directories(spsph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(spsph_core PUBLIC spsph_io Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE spsph_warnings)
+target_link_libraries(spsph_core PUBLIC spsph_io spsph_command_line Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE spsph_warnings)
 
 add_executable(spsph-solver app/main.cpp)
 target_link_libraries(spsph-solver PRIVATE spsph_core spsph_warnings)

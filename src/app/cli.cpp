@@ -1,9 +1,7 @@
 #include "app/cli.hpp"
 
-#include <charconv>
 #include <iostream>
 #include <sstream>
-#include <type_traits>
 
 #include "app/dispatch.hpp"
 #include "core/errors.hpp"
@@ -24,85 +22,7 @@ std::string option_name(std::string_view parameter) {
   return name;
 }
 
-/// The whole of `text` as a T (double or int); anything else is an InputError naming the option.
-template <class T>
-T parse_number(const std::string& option, const std::string& text) {
-  T value{};
-  const auto* end = text.data() + text.size();
-  const auto result = std::from_chars(text.data(), end, value);
-  if (result.ec != std::errc() || result.ptr != end) {
-    throw InputError("option --" + option + ": expected " + (std::is_integral_v<T> ? "an integer" : "a number") +
-                     ", got '" + text + "'");
-  }
-  return value;
-}
-
 }  // namespace
-
-CommandLine parse_command_line(const std::vector<std::string>& arguments) {
-  CommandLine cl;
-  RunConfig reference;
-  std::vector<std::string> parameter_options;
-  for_each_parameter(reference, [&](std::string_view name, auto&, std::string_view) {
-    parameter_options.push_back(option_name(name));
-  });
-  auto value_of = [&](std::size_t& k, const std::string& option) -> std::string {
-    if (k + 1 >= arguments.size()) throw InputError("option " + option + " needs a value");
-    return arguments[++k];
-  };
-  for (std::size_t k = 0; k < arguments.size(); ++k) {
-    const std::string& arg = arguments[k];
-    if (arg == "--help" || arg == "-h") {
-      cl.help = true;
-    } else if (arg == "--version") {
-      cl.version = true;
-    } else if (arg == "--list-methods") {
-      cl.list_methods = true;
-    } else if (arg == "--restart") {
-      cl.restart = true;
-    } else if (arg == "--quiet") {
-      cl.quiet = true;
-    } else if (arg == "--output") {
-      cl.output_directory = value_of(k, arg);
-    } else if (arg == "--gamma") {
-      cl.gamma = parse_number<double>("gamma", value_of(k, arg));
-    } else if (arg.rfind("--", 0) == 0) {
-      const std::string name = arg.substr(2);
-      bool known = false;
-      for (const auto& option : parameter_options) known = known || option == name;
-      if (!known) throw InputError("unknown option " + arg + " (see --help)");
-      std::string parameter = name;
-      for (char& c : parameter) {
-        if (c == '-') c = '_';
-      }
-      cl.overrides[parameter] = value_of(k, arg);
-    } else if (cl.run_file.empty()) {
-      cl.run_file = arg;
-    } else {
-      throw InputError("unexpected argument '" + arg + "': only one run file may be given");
-    }
-  }
-  if (!cl.help && !cl.version && !cl.list_methods && cl.run_file.empty()) {
-    throw InputError("missing argument: the run file (HDF5); see --help");
-  }
-  return cl;
-}
-
-void apply_overrides(RunConfig& config, const std::map<std::string, std::string>& overrides) {
-  for_each_parameter(config, [&](std::string_view name, auto& value, std::string_view) {
-    const auto it = overrides.find(std::string(name));
-    if (it == overrides.end()) return;
-    using T = std::decay_t<decltype(value)>;
-    const std::string option = option_name(name);
-    if constexpr (std::is_same_v<T, std::string>) {
-      value = it->second;
-    } else if constexpr (std::is_same_v<T, int>) {
-      value = parse_number<int>(option, it->second);
-    } else {
-      value = parse_number<double>(option, it->second);
-    }
-  });
-}
 
 std::string help_text() {
   std::ostringstream out;
@@ -146,6 +66,7 @@ int run_solver(const CommandLine& command_line, const std::atomic<int>* stop_sig
     std::cout << registry_names<AllMethods>("\n") << "\n";
     return exit_ok;
   }
+  io::read_in_child_process(command_line.run_file);
   const int dimension = io::read_dimension(command_line.run_file);
   switch (dimension) {
     case 1:

@@ -29,6 +29,13 @@ CommandLine parse_command_line(const std::vector<std::string>& arguments);
 /// Applies --<parameter> values to the configuration; throws InputError on unparsable values.
 void apply_overrides(RunConfig& config, const std::map<std::string, std::string>& overrides);
 
+/// Checks every parameter's range (after the run file and the overrides); throws InputError naming the run
+/// file, the parameter and what was expected. `fresh_run`: not a checkpoint, so end_time must follow `time`.
+void check_parameters(const RunConfig& config, const std::string& run_file, bool fresh_run, double time);
+
+/// Creates the output folder (and its parents); throws OutputError naming it when that fails.
+void create_output_directory(const std::string& directory);
+
 std::string help_text();
 
 /// Reads the run file, runs it and returns the exit code (README "Exit codes").

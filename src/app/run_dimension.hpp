@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <iostream>
+#include <optional>
 
 #include "app/cli.hpp"
 #include "app/dispatch.hpp"
@@ -27,6 +28,7 @@ int run_dimension(const CommandLine& command_line, const std::atomic<int>* stop_
     throw InputError(command_line.run_file + ": this is a checkpoint; pass --restart to continue it");
   }
   apply_overrides(data.config, command_line.overrides);
+  check_parameters(data.config, command_line.run_file, !data.state.from_checkpoint, data.state.time);
   if (data.config.threads > 0) omp_set_num_threads(data.config.threads);
   RunOptions options;
   options.output_directory = command_line.output_directory;
@@ -41,7 +43,15 @@ int run_dimension(const CommandLine& command_line, const std::atomic<int>* stop_
     kernel_found = dispatch_by_name<AllKernels>(data.config.kernel, [&](auto kernel) {
       using Method = decltype(method);
       using Kernel = decltype(kernel);
-      Simulation<Method, Dim, Kernel> simulation(std::move(data), options);
+      // The materials and per-particle checks of the set-up name no file: add it.
+      std::optional<Simulation<Method, Dim, Kernel>> built;
+      try {
+        built.emplace(std::move(data), options);
+      } catch (const InputError& e) {
+        throw InputError(command_line.run_file + ": " + e.what());
+      }
+      auto& simulation = *built;
+      create_output_directory(options.output_directory);
       const Outcome outcome = simulation.run();
       if (outcome == Outcome::unstable) {
         std::cerr << "spsph-solver: run went unstable: " << simulation.message()
@@ -55,11 +65,11 @@ int run_dimension(const CommandLine& command_line, const std::atomic<int>* stop_
     });
   });
   if (!method_found) {
-    throw InputError("parameter method: unknown method '" + data.config.method +
+    throw InputError(command_line.run_file + ": parameter method: unknown method '" + data.config.method +
                      "' (valid: " + registry_names<AllMethods>() + ")");
   }
   if (!kernel_found) {
-    throw InputError("parameter kernel: unknown kernel '" + data.config.kernel +
+    throw InputError(command_line.run_file + ": parameter kernel: unknown kernel '" + data.config.kernel +
                      "' (valid: " + registry_names<AllKernels>() + ")");
   }
   return exit_code;

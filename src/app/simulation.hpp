@@ -83,6 +83,14 @@ std::string find_instability(const ParticleSet<Dim>& p, const Box<Dim>& box, dou
       return describe(k, "density", p.density[k], "expected positive and finite");
     }
     if (!std::isfinite(p.pressure[k])) return describe(k, "pressure", p.pressure[k], "not finite");
+    for (int a = 0; a < Dim; ++a) {
+      if (!std::isfinite(p.acceleration[k][a])) {
+        return describe(k, "acceleration", p.acceleration[k][a], "not finite");
+      }
+    }
+    if (!std::isfinite(p.internal_energy_rate[k])) {
+      return describe(k, "internal_energy_rate", p.internal_energy_rate[k], "not finite");
+    }
     if (has_pseudo_mass) {
       if (!(p.pseudo_mass[k] > 0.0) || !std::isfinite(p.pseudo_mass[k])) {
         return describe(k, "pseudo_mass", p.pseudo_mass[k], "expected positive and finite");
@@ -95,7 +103,7 @@ std::string find_instability(const ParticleSet<Dim>& p, const Box<Dim>& box, dou
   return {};
 }
 
-enum class Outcome { completed, unstable, interrupted };
+enum class Outcome { completed, unstable, interrupted, output_error };
 
 template <class Method, int Dim, class Kernel>
 class Simulation {
@@ -186,22 +194,45 @@ class Simulation {
 
   /// The full run with outputs. Returns the outcome; the message of an unstable run is in message().
   Outcome run() {
-    namespace fs = std::filesystem;
     auto& state = data_.state;
-    const auto& config = data_.config;
-    const fs::path dir(options_.output_directory);
     const auto wall_start = std::chrono::steady_clock::now();
-    fs::create_directories(dir);
+    std::filesystem::create_directories(options_.output_directory);
     const bool restarted = state.from_checkpoint;
     if (!restarted) {
       try {
         initialise();
+        const std::string problem = find_instability(data_.particles, data_.box, hydro_.h_min(),
+                                                     hydro_.h_max(), Method::evolves_pseudo_mass);
+        if (!problem.empty()) throw InstabilityError(problem + " at t = " + std::to_string(state.time));
       } catch (const InstabilityError& e) {
         message_ = std::string("at initialisation: ") + e.what();
         write_run_json(Outcome::unstable, wall_start);
         return Outcome::unstable;
       }
     }
+    try {
+      return run_loop(restarted, wall_start);
+    } catch (const OutputError& e) {
+      // Say so in run.json (if it can still be written), so that the folder does not read as a run going on.
+      message_ = e.what();
+      try {
+        write_run_json(Outcome::output_error, wall_start);
+      } catch (const OutputError&) {
+        // the disk refuses run.json too: the exit code and the message still tell
+      }
+      throw;
+    }
+  }
+
+  [[nodiscard]] const std::string& message() const { return message_; }
+
+ private:
+  /// The time loop of run(), from a consistent state (initialised, or read from a checkpoint).
+  Outcome run_loop(bool restarted, std::chrono::steady_clock::time_point wall_start) {
+    namespace fs = std::filesystem;
+    auto& state = data_.state;
+    const auto& config = data_.config;
+    const fs::path dir(options_.output_directory);
     io::DiagnosticsWriter diagnostics((dir / "diagnostics.csv").string(), diagnostic_columns(), state.step,
                                       restarted);
     write_run_json_running();
@@ -232,9 +263,14 @@ class Simulation {
       }
       dt = target - state.time;
       if (!(dt >= dt_min_) && !(lands_on_output && dt > 0.0)) {
+        const auto& p = data_.particles;
+        const std::size_t k = time_step_limiter<Kernel>(p, config);
         std::ostringstream msg;
-        msg << "time step dt = " << dt << " fell below the floor dt_min = " << dt_min_
-            << " at t = " << state.time;
+        msg.precision(10);
+        msg << "particle " << p.particle_id[k] << ": time step dt = " << dt
+            << " fell below the floor dt_min = " << dt_min_ << " (its h = " << p.smoothing_length[k]
+            << ", signal velocity = " << p.signal_velocity[k] << ", sound speed = " << p.sound_speed[k]
+            << ") at t = " << state.time << " (step " << state.step + 1 << ")";
         message_ = msg.str();
         outcome = Outcome::unstable;
         break;
@@ -274,9 +310,6 @@ class Simulation {
     return outcome;
   }
 
-  [[nodiscard]] const std::string& message() const { return message_; }
-
- private:
   bool all_ideal() const {
     for (std::size_t m = 0; m < hydro_.eos().size(); ++m) {
       if (!hydro_.eos().is_ideal_gas(static_cast<int>(m))) return false;
@@ -366,9 +399,10 @@ class Simulation {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     const std::int64_t steps_this_run = data_.state.step - first_step_;
     io::JsonObject json = run_json_common();
-    const char* name = outcome == Outcome::completed  ? "completed"
-                       : outcome == Outcome::unstable ? "unstable"
-                                                      : "interrupted";
+    const char* name = outcome == Outcome::completed     ? "completed"
+                       : outcome == Outcome::unstable    ? "unstable"
+                       : outcome == Outcome::interrupted ? "interrupted"
+                                                         : "output_error";
     json.add("outcome", std::string(name))
         .add("message", message_)
         .add("time", data_.state.time)

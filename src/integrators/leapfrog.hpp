@@ -11,23 +11,43 @@
 
 namespace spsph {
 
-/// dt = min_i min(2 C gamma_K h_i / v_sig,i , C_D h_i^2 / D_i)
+/// dt_i = min(2 C gamma_K h_i / v_sig,i , C_D h_i^2 / D_i)
 /// (CFL: SWIFT hydro time step, REFERENCES.md "Dissipation"; explicit diffusion limit: REFERENCES.md)
+template <class Kernel, int Dim>
+double particle_time_step(const ParticleSet<Dim>& p, const RunConfig& config, std::size_t k) {
+  const double h = p.smoothing_length[k];
+  const double v_sig = std::max(p.signal_velocity[k], 2.0 * p.sound_speed[k]);
+  double dt = 2.0 * config.cfl * Kernel::template gamma<Dim>() * h / v_sig;
+  if (p.diffusion_coefficient[k] > 0.0)
+    dt = std::min(dt, config.diffusion_cfl * h * h / p.diffusion_coefficient[k]);
+  return dt;
+}
+
+/// dt = min_i dt_i (particle_time_step)
 template <class Kernel, int Dim>
 double time_step(const ParticleSet<Dim>& p, const RunConfig& config) {
   double dt = std::numeric_limits<double>::infinity();
   const Index n = p.size();
 #pragma omp parallel for schedule(static) reduction(min : dt)
-  for (Index i = 0; i < n; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    const double h = p.smoothing_length[k];
-    const double v_sig = std::max(p.signal_velocity[k], 2.0 * p.sound_speed[k]);
-    double dt_i = 2.0 * config.cfl * Kernel::template gamma<Dim>() * h / v_sig;
-    if (p.diffusion_coefficient[k] > 0.0)
-      dt_i = std::min(dt_i, config.diffusion_cfl * h * h / p.diffusion_coefficient[k]);
-    dt = std::min(dt, dt_i);
-  }
+  for (Index i = 0; i < n; ++i)
+    dt = std::min(dt, particle_time_step<Kernel>(p, config, static_cast<std::size_t>(i)));
   return dt;
+}
+
+/// The storage index of the particle with the smallest dt_i (the first one on ties), for messages.
+template <class Kernel, int Dim>
+std::size_t time_step_limiter(const ParticleSet<Dim>& p, const RunConfig& config) {
+  std::size_t limiter = 0;
+  double smallest = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < p.position.size(); ++k) {
+    const double dt = particle_time_step<Kernel>(p, config, k);
+    if (dt < smallest || std::isnan(dt)) {
+      smallest = dt;
+      limiter = k;
+      if (std::isnan(dt)) break;
+    }
+  }
+  return limiter;
 }
 
 /// One KDK step of length dt (the Gadget-2 scheme, Springel 2005, MNRAS 364, 1105):

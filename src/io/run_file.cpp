@@ -1,12 +1,17 @@
 // HDF5 run files and checkpoints: validated reading, atomic checkpoint writing (see run_file.hpp).
 #include "io/run_file.hpp"
 
+#include <fcntl.h>
 #include <hdf5.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -17,6 +22,7 @@
 #include <utility>
 
 #include "core/errors.hpp"
+#include "core/nearest_name.hpp"
 
 namespace spsph::io {
 namespace {
@@ -600,7 +606,10 @@ void read_parameters(const Source& source, hid_t file, RunConfig& config) {
   });
   for (const auto& name : attribute_names(at.id)) {
     if (std::find(valid_names.begin(), valid_names.end(), name) == valid_names.end()) {
-      source.fail(attribute_label(at, name), "unknown parameter; valid names: " + joined(valid_names));
+      const std::string near = nearest_name(name, valid_names);
+      source.fail(attribute_label(at, name),
+                  "unknown parameter" + (near.empty() ? std::string() : " (did you mean " + near + "?)") +
+                      "; valid names: " + joined(valid_names));
     }
   }
   for_each_parameter(config, [&source, &at](std::string_view parameter, auto& value, std::string_view) {
@@ -983,6 +992,45 @@ RunData<Dim> read_run_file(const std::string& path, const RunConfig& defaults) {
   }
   if (checkpoint_group) read_checkpoint(source, {checkpoint_group->get(), "/Checkpoint"}, data);
   return data;
+}
+
+void read_in_child_process(const std::string& path) {
+  std::fflush(nullptr);
+  const pid_t child = fork();
+  if (child < 0) return;  // no process to spare: the caller's own read is then the only one
+  if (child == 0) {
+    const int null = open("/dev/null", O_WRONLY);
+    if (null >= 0) {
+      dup2(null, STDOUT_FILENO);
+      dup2(null, STDERR_FILENO);
+    }
+    int code = 0;
+    try {
+      const int dimension = read_dimension(path);
+      if (dimension == 1) read_run_file<1>(path, RunConfig());
+      if (dimension == 2) read_run_file<2>(path, RunConfig());
+      if (dimension == 3) read_run_file<3>(path, RunConfig());
+    } catch (const InputError&) {
+      code = 2;
+    } catch (...) {
+      code = 3;
+    }
+    _exit(code);  // no exit handlers: they belong to the parent
+  }
+  int status = 0;
+  while (waitpid(child, &status, 0) < 0) {
+    if (errno != EINTR) return;
+  }
+  // 0: read; 2, 3: an InputError or another exception, which the caller's own read reports. Anything else is
+  // a crash (a signal, or the exit status a sanitizer gives a crash).
+  if (WIFEXITED(status) &&
+      (WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 2 || WEXITSTATUS(status) == 3)) {
+    return;
+  }
+  const std::string how = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status))
+                                              : "exit status " + std::to_string(WEXITSTATUS(status));
+  throw InputError(path + ": the HDF5 library crashed reading this file (" + how +
+                   "): it is corrupt or truncated; expected an intact HDF5 run file or checkpoint");
 }
 
 template <int Dim>

@@ -41,6 +41,11 @@ int read_dimension(const std::string& path);
 template <int Dim>
 RunData<Dim> read_run_file(const std::string& path, const RunConfig& defaults);
 
+/// Reads the file once in a child process first: libhdf5 has no defence against some malformed files and
+/// crashes (tests/fuzz found such files), so a crash there becomes an InputError naming the file instead of
+/// killing the solver. Returns when the child read it, or failed with an error the caller's own read reports.
+void read_in_child_process(const std::string& path);
+
 /// Writes a restartable checkpoint atomically (temporary file, then rename).
 template <int Dim>
 void write_checkpoint(const std::string& path, const RunData<Dim>& data, const std::string& code_version);

@@ -104,6 +104,8 @@ class MeshShape(Shape):
     def load(cls, dimension: int, transform: Transform, path: Path, file: str, key: str) -> MeshShape:
         """Reads, triangulates, welds and checks a mesh for a region of this dimension."""
         mesh = read_mesh(path, file, key)
+        if mesh.points.ndim != 2 or len(mesh.points) == 0:  # meshio reads some truncated files as no vertices
+            raise SceneError(file, key, f"mesh {path.name} has no vertices (is the file complete?)")
         points = np.zeros((len(mesh.points), 3))
         points[:, : mesh.points.shape[1]] = mesh.points
         volume_cells = [block for block in mesh.cells if block.type in _VOLUME_FACES]

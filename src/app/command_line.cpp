@@ -1,0 +1,183 @@
+// The solver's command line and parameter table: parsing, overrides and the checks of every parameter.
+// Kept apart from the run itself (cli.cpp) so that the parameter fuzzer (tests/fuzz) links without the
+// driver.
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <type_traits>
+
+#include "app/cli.hpp"
+#include "core/errors.hpp"
+#include "core/nearest_name.hpp"
+
+namespace spsph {
+
+namespace {
+
+std::string option_name(std::string_view parameter) {
+  std::string name(parameter);
+  for (char& c : name) {
+    if (c == '_') c = '-';
+  }
+  return name;
+}
+
+/// The whole of `text` as a finite T (double or int); anything else is an InputError naming the option.
+template <class T>
+T parse_number(const std::string& option, const std::string& text) {
+  T value{};
+  const auto* end = text.data() + text.size();
+  const auto result = std::from_chars(text.data(), end, value);
+  bool finite = true;
+  if constexpr (std::is_floating_point_v<T>) finite = std::isfinite(value);
+  if (result.ec != std::errc() || result.ptr != end || !finite) {
+    throw InputError("option --" + option + ": expected " +
+                     (std::is_integral_v<T> ? "an integer" : "a finite number") + ", got '" + text + "'");
+  }
+  return value;
+}
+
+/// Where a parameter may have been set, for messages: "/Parameters cfl of FILE or --cfl".
+std::string parameter_source(std::string_view name, const std::string& run_file) {
+  return "parameter " + std::string(name) + " (/Parameters attribute " + std::string(name) + " of " +
+         run_file + ", or --" + option_name(name) + ")";
+}
+
+std::string number_text(double value) {
+  std::ostringstream text;
+  text.precision(17);
+  text << value;
+  return text.str();
+}
+
+}  // namespace
+
+CommandLine parse_command_line(const std::vector<std::string>& arguments) {
+  CommandLine cl;
+  RunConfig reference;
+  std::vector<std::string> parameter_options;
+  for_each_parameter(reference, [&](std::string_view name, auto&, std::string_view) {
+    parameter_options.push_back(option_name(name));
+  });
+  auto value_of = [&](std::size_t& k, const std::string& option) -> std::string {
+    if (k + 1 >= arguments.size()) throw InputError("option " + option + " needs a value");
+    if (arguments[k + 1].rfind("--", 0) == 0) {
+      throw InputError("option " + option + " needs a value, got the option " + arguments[k + 1]);
+    }
+    return arguments[++k];
+  };
+  for (std::size_t k = 0; k < arguments.size(); ++k) {
+    const std::string& arg = arguments[k];
+    if (arg == "--help" || arg == "-h") {
+      cl.help = true;
+    } else if (arg == "--version") {
+      cl.version = true;
+    } else if (arg == "--list-methods") {
+      cl.list_methods = true;
+    } else if (arg == "--restart") {
+      cl.restart = true;
+    } else if (arg == "--quiet") {
+      cl.quiet = true;
+    } else if (arg == "--output") {
+      cl.output_directory = value_of(k, arg);
+      if (cl.output_directory.empty()) throw InputError("option --output: expected a folder, got ''");
+    } else if (arg == "--gamma") {
+      cl.gamma = parse_number<double>("gamma", value_of(k, arg));
+    } else if (arg.rfind("--", 0) == 0) {
+      const std::string name = arg.substr(2);
+      if (std::find(parameter_options.begin(), parameter_options.end(), name) == parameter_options.end()) {
+        std::vector<std::string> options = parameter_options;
+        options.insert(options.end(),
+                       {"help", "version", "list-methods", "restart", "quiet", "output", "gamma"});
+        const std::string near = nearest_name(name, options);
+        throw InputError("unknown option " + arg + (near.empty() ? "" : " (did you mean --" + near + "?)") +
+                         "; see --help");
+      }
+      std::string parameter = name;
+      for (char& c : parameter) {
+        if (c == '-') c = '_';
+      }
+      cl.overrides[parameter] = value_of(k, arg);
+    } else if (arg.size() > 1 && arg[0] == '-') {
+      throw InputError("unknown option " + arg + " (options start with --); see --help");
+    } else if (cl.run_file.empty()) {
+      cl.run_file = arg;
+    } else {
+      throw InputError("unexpected argument '" + arg + "': only one run file may be given");
+    }
+  }
+  if (!cl.help && !cl.version && !cl.list_methods && cl.run_file.empty()) {
+    throw InputError("missing argument: the run file (HDF5); see --help");
+  }
+  return cl;
+}
+
+void apply_overrides(RunConfig& config, const std::map<std::string, std::string>& overrides) {
+  for_each_parameter(config, [&](std::string_view name, auto& value, std::string_view) {
+    const auto it = overrides.find(std::string(name));
+    if (it == overrides.end()) return;
+    using T = std::decay_t<decltype(value)>;
+    const std::string option = option_name(name);
+    if constexpr (std::is_same_v<T, std::string>) {
+      value = it->second;
+    } else if constexpr (std::is_same_v<T, int>) {
+      value = parse_number<int>(option, it->second);
+    } else {
+      value = parse_number<double>(option, it->second);
+    }
+  });
+}
+
+void check_parameters(const RunConfig& config, const std::string& run_file, bool fresh_run, double time) {
+  auto require = [&](bool valid, std::string_view name, double value, const std::string& expected) {
+    if (!valid) {
+      throw InputError(run_file + ": " + parameter_source(name, run_file) + " is " + number_text(value) +
+                       ", expected " + expected);
+    }
+  };
+  auto one_of = [&](std::string_view name, const std::string& value, const std::vector<std::string>& valid) {
+    if (std::find(valid.begin(), valid.end(), value) != valid.end()) return;
+    std::string list;
+    for (const auto& v : valid) list += (list.empty() ? "" : ", ") + v;
+    const std::string near = nearest_name(value, valid);
+    throw InputError(run_file + ": " + parameter_source(name, run_file) + " is '" + value +
+                     "', expected one of " + list + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+  };
+  require(config.eta > 0.0, "eta", config.eta, "> 0");
+  require(config.cfl > 0.0 && config.cfl <= 1.0, "cfl", config.cfl, "in (0, 1]");
+  if (fresh_run) {
+    require(config.end_time > std::max(config.start_time, time), "end_time", config.end_time,
+            "after the start time " + number_text(std::max(config.start_time, time)));
+  }
+  require(config.output_interval > 0.0, "output_interval", config.output_interval, "> 0");
+  require(config.checkpoint_interval >= 0.0, "checkpoint_interval", config.checkpoint_interval,
+          ">= 0 (0: at the end only)");
+  require(config.viscosity_alpha >= 0.0, "viscosity_alpha", config.viscosity_alpha, ">= 0");
+  require(config.viscosity_beta >= 0.0, "viscosity_beta", config.viscosity_beta, ">= 0");
+  one_of("viscosity_switch", config.viscosity_switch, {"none", "balsara"});
+  require(config.diffusion_alpha >= 0.0, "diffusion_alpha", config.diffusion_alpha, ">= 0");
+  one_of("spsph_variant", config.spsph_variant, {"summed", "integrated", "printed_sign"});
+  require(config.diffusion_cfl > 0.0, "diffusion_cfl", config.diffusion_cfl, "> 0");
+  require(config.h_tolerance > 0.0 && config.h_tolerance < 1.0, "h_tolerance", config.h_tolerance,
+          "in (0, 1)");
+  require(config.h_min >= 0.0, "h_min", config.h_min, ">= 0 (0: 1e-6 of the box)");
+  require(config.h_max >= 0.0, "h_max", config.h_max, ">= 0 (0: from the box)");
+  require(config.h_max == 0.0 || config.h_max > config.h_min, "h_max", config.h_max,
+          "> h_min = " + number_text(config.h_min));
+  require(config.dt_min >= 0.0, "dt_min", config.dt_min, ">= 0 (0: 1e-9 end_time)");
+  require(config.grad_h == 0 || config.grad_h == 1, "grad_h", config.grad_h, "0 or 1");
+  require(config.threads >= 0, "threads", config.threads, ">= 0 (0: all cores)");
+}
+
+void create_output_directory(const std::string& directory) {
+  std::error_code error;
+  std::filesystem::create_directories(directory, error);
+  if (error || !std::filesystem::is_directory(directory)) {
+    throw OutputError("--output " + directory + ": cannot create the output folder: " +
+                      (error ? error.message() : std::string("a file of that name exists")));
+  }
+}
+
+}  // namespace spsph

@@ -1,0 +1,62 @@
+// Fuzz target: the run-file reader (io::read_dimension, io::read_run_file) on arbitrary bytes.
+// The bytes are written to a temporary file and opened as a run file, as the solver does. An InputError is
+// the expected answer to a bad file; anything else (a crash, a sanitizer report, another exception) is a bug.
+// libhdf5 itself crashes on some malformed files; the solver contains that by reading the file in a child
+// process first (io::read_in_child_process), which this target leaves out to keep its speed and coverage:
+// run it with -fork=1 -ignore_crashes=1 (pipelines/bootstrap fuzz) and sort the crashes
+// (tests/fuzz/README.md).
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "core/errors.hpp"
+#include "io/run_file.hpp"
+
+namespace {
+
+std::string temporary_path() {
+  return (std::filesystem::temp_directory_path() /
+          ("spsph_fuzz_run_file_" + std::to_string(getpid()) + ".h5"))
+      .string();
+}
+
+template <int Dim>
+void read_as(const std::string& path) {
+  const auto data = spsph::io::read_run_file<Dim>(path, spsph::RunConfig());
+  // Touch what the solver reads first, so that a reader returning inconsistent sizes shows up here.
+  if (data.particles.position.size() != data.particles.mass.size()) std::abort();
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t size) {
+  const std::string path = temporary_path();
+  std::FILE* file = std::fopen(path.c_str(), "wb");
+  if (file == nullptr) std::abort();
+  if (size > 0 && std::fwrite(bytes, 1, size, file) != size) std::abort();
+  std::fclose(file);
+  try {
+    // As the solver does: a crash of libhdf5 itself (not instrumented, not ours to fix) is contained in a
+    // child process and becomes an InputError; the read below runs here, where coverage and sanitizers see
+    // it.
+    spsph::io::read_in_child_process(path);
+    switch (spsph::io::read_dimension(path)) {
+      case 1:
+        read_as<1>(path);
+        break;
+      case 2:
+        read_as<2>(path);
+        break;
+      default:
+        read_as<3>(path);
+        break;
+    }
+  } catch (const spsph::InputError&) {
+    // a bad run file, reported as the solver reports it
+  }
+  std::filesystem::remove(path);
+  return 0;
+}
