@@ -1,10 +1,9 @@
 // Fuzz target: the run-file reader (io::read_dimension, io::read_run_file) on arbitrary bytes.
 // The bytes are written to a temporary file and opened as a run file, as the solver does. An InputError is
 // the expected answer to a bad file; anything else (a crash, a sanitizer report, another exception) is a bug.
-// libhdf5 itself crashes on some malformed files; the solver contains that by reading the file in a child
-// process first (io::read_in_child_process), which this target leaves out to keep its speed and coverage:
-// run it with -fork=1 -ignore_crashes=1 (pipelines/bootstrap fuzz) and sort the crashes
-// (tests/fuzz/README.md).
+// libhdf5 itself crashes on some malformed files (corpus/run_file/crash_hdf5_*): like the solver, the target
+// first reads the file in a child process (io::read_in_child_process), which turns such a crash into an
+// InputError; the read that follows runs in this process, where coverage and the sanitizers see our code.
 #include <unistd.h>
 
 #include <cstdint>
@@ -39,9 +38,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t siz
   if (size > 0 && std::fwrite(bytes, 1, size, file) != size) std::abort();
   std::fclose(file);
   try {
-    // As the solver does: a crash of libhdf5 itself (not instrumented, not ours to fix) is contained in a
-    // child process and becomes an InputError; the read below runs here, where coverage and sanitizers see
-    // it.
     spsph::io::read_in_child_process(path);
     switch (spsph::io::read_dimension(path)) {
       case 1:

@@ -20,6 +20,8 @@ import numpy as np
 from run_files import square_run_file
 
 EXIT_BAD_INPUT = 2
+# Run files on which libhdf5 1.10 itself crashes (SIGSEGV), found by tests/fuzz: the solver must say so, not crash.
+FUZZ_CRASHES = Path(__file__).resolve().parents[1] / "fuzz" / "corpus" / "run_file"
 EXIT_OUTPUT_ERROR = 4
 
 
@@ -312,6 +314,9 @@ RUN_FILE_CASES = [
     Case("h5_bad_material_id", "impossible value", "solver",
          run_file(lambda f: f["PartType0"].create_dataset("MaterialIDs", data=np.full(256, 2, dtype=np.int32))),
          ("{file}", "/PartType0/MaterialIDs", "material 2", "expected 0 to 0")),
+    *[Case(f"h5_{path.stem}", "truncated HDF5", "solver", written("run.h5", path.read_bytes()),
+           ("{file}", "the HDF5 library crashed reading this file", "corrupt or truncated"))
+      for path in sorted(FUZZ_CRASHES.glob("crash_hdf5_*.h5"))],
     Case("h5_missing_file", "command line", "solver", lambda folder: [str(folder / "nowhere.h5")],
          ("{file}", "no such file")),
 ]
