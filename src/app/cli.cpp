@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "app/dispatch.hpp"
+#include "app/option_name.hpp"
 #include "core/errors.hpp"
 #include "core/version.hpp"
 #include "io/run_file.hpp"
@@ -11,18 +12,6 @@
 #include "methods/registry.hpp"
 
 namespace spsph {
-
-namespace {
-
-std::string option_name(std::string_view parameter) {
-  std::string name(parameter);
-  for (char& c : name) {
-    if (c == '_') c = '-';
-  }
-  return name;
-}
-
-}  // namespace
 
 std::string help_text() {
   std::ostringstream out;

@@ -9,20 +9,13 @@
 #include <type_traits>
 
 #include "app/cli.hpp"
+#include "app/option_name.hpp"
 #include "core/errors.hpp"
 #include "core/nearest_name.hpp"
 
 namespace spsph {
 
 namespace {
-
-std::string option_name(std::string_view parameter) {
-  std::string name(parameter);
-  for (char& c : name) {
-    if (c == '_') c = '-';
-  }
-  return name;
-}
 
 /// The whole of `text` as a finite T (double or int); anything else is an InputError naming the option.
 template <class T>
