@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Writes the seed corpus of the fuzz targets (tests/fuzz/corpus/<target>/seed_*): small run files in our
-layout, SWIFT's and a checkpoint's (run_file), and typical command lines (parameters). Inputs found by fuzzing
-(crashes turned regression cases, named crash_*) live beside them.
+layout, SWIFT's and a checkpoint's (run_file), and typical command lines (parameters). Beside them: inputs the
+fuzzer found that add coverage (fuzzed_*, kept by libFuzzer -merge=1) and the run files on which libhdf5 itself
+crashes (crash_hdf5_*: the solver must exit 2 on them, tests/reliability/bad_inputs.py).
 
     /usr/bin/python3 tests/fuzz/make_seed_corpus.py [SPSPH_SOLVER]   # the solver writes the checkpoint seed
 """
