@@ -19,8 +19,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cinttypes>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <numeric>
 #include <stdexcept>
@@ -163,9 +165,14 @@ void write_vtu_frame(const std::string& path, const ParticleSet<Dim>& particles,
   writer->AddObserver(vtkCommand::ErrorEvent, on_error);
   writer->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, drop_error);
   std::error_code ignored;
+  errno = 0;
   if (writer->Write() != 1 || writer->GetErrorCode() != vtkErrorCode::NoError) {
+    // VTK reports a failed stream write (a full disk) without a message; errno still says why.
+    const std::string reason = !vtk_errors.empty() ? vtk_errors
+                               : errno != 0        ? std::string(std::strerror(errno))
+                                                   : std::string("the VTK writer failed");
     std::filesystem::remove(temporary, ignored);
-    throw OutputError(path + ": cannot write the VTU frame " + temporary + ": " + vtk_errors);
+    throw OutputError(path + ": cannot write the VTU frame " + temporary + ": " + reason);
   }
   std::error_code error;
   std::filesystem::rename(temporary, path, error);

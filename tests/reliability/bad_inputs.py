@@ -358,7 +358,8 @@ CLI_CASES = [
          ("--output", "plain_file/out", "cannot create the output folder"), exit_code=EXIT_OUTPUT_ERROR,
          solver_output=False),
     Case("cli_disk_full_frame", "disk full", "solver", run_file(None, "--end-time", "0.03"),
-         ("particles_000000.vtu", "cannot write"), exit_code=EXIT_OUTPUT_ERROR, file_size_limit=8192),
+         ("particles_000000.vtu", "cannot write", "File too large"), exit_code=EXIT_OUTPUT_ERROR,
+         file_size_limit=8192),
 ]
 
 
