@@ -206,8 +206,9 @@ class Simulation {
     if (!restarted) {
       try {
         initialise();
-        const std::string problem = find_instability(data_.particles, data_.box, hydro_.h_min(),
-                                                     hydro_.h_max(), Method::evolves_pseudo_mass);
+        const std::string problem =
+            find_instability(data_.particles, data_.box, hydro_.h_min(), hydro_.h_max(),
+                             Method::evolves_pseudo_mass, hydro_.eos());
         if (!problem.empty()) throw InstabilityError(problem + " at t = " + std::to_string(state.time));
       } catch (const InstabilityError& e) {
         message_ = std::string("at initialisation: ") + e.what();
