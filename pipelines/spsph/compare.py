@@ -44,7 +44,7 @@ REPORT_NAME = "report.md"
 COMPLETED, UNSTABLE, OUT_OF_BOUNDS, FAILED = "completed", "unstable", "metric out of bounds", "failed"
 COLUMNS = ("scene", "series", "method", "resolution", "particles", "outcome", "cause", "error",
            "error_quantity", "reference_time", "wall_time_s", "steps", "particle_steps",
-           "cost_per_particle_step_s", "peak_memory_mib", "exit_code")
+           "cost_per_particle_step_s", "peak_memory_mib", "exit_code", "smoothing_length")
 MEMORY_POLL_S = 0.02
 NUMERIC_COLUMNS = ("resolution", "particles", "error", "reference_time", "wall_time_s", "steps", "particle_steps",
                    "cost_per_particle_step_s", "peak_memory_mib")
@@ -261,7 +261,8 @@ def measure(case: Case, record: RunRecord) -> dict:
            "error_quantity": "", "reference_time": reference_time(scene), "wall_time_s": record.wall_time_s,
            "steps": steps, "particle_steps": particle_steps,
            "cost_per_particle_step_s": record.wall_time_s / particle_steps if particle_steps > 0 else math.nan,
-           "peak_memory_mib": record.peak_memory_mib, "exit_code": record.exit_code}
+           "peak_memory_mib": record.peak_memory_mib, "exit_code": record.exit_code,
+           "smoothing_length": str(info.get("smoothing_length", ""))}  # run.json: constant or adaptive
     if record.exit_code == 3:
         row["outcome"], row["cause"] = UNSTABLE, str(info.get("message", ""))
     elif record.exit_code != 0:

@@ -149,7 +149,7 @@ void check_parameters(const RunConfig& config, const std::string& run_file, bool
           ">= 0 (0: at the end only)");
   require(config.viscosity_alpha >= 0.0, "viscosity_alpha", config.viscosity_alpha, ">= 0");
   require(config.viscosity_beta >= 0.0, "viscosity_beta", config.viscosity_beta, ">= 0");
-  one_of("viscosity_switch", config.viscosity_switch, {"none", "balsara"});
+  one_of("viscosity_switch", config.viscosity_switch, {"none", "balsara", "cullen_dehnen"});
   require(config.diffusion_alpha >= 0.0, "diffusion_alpha", config.diffusion_alpha, ">= 0");
   one_of("spsph_variant", config.spsph_variant, {"summed", "integrated", "printed_sign"});
   require(config.diffusion_cfl > 0.0, "diffusion_cfl", config.diffusion_cfl, "> 0");
