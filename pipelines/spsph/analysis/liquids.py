@@ -19,6 +19,7 @@ import numpy as np
 
 from .. import frames, runfile, solver
 from ..scene import build_particles, load_scene
+from . import references
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
 CSV_COLUMNS = ("case", "scene", "method", "atmosphere", "particles", "outcome", "failure", "message", "time",
@@ -28,23 +29,12 @@ CSV_COLUMNS = ("case", "scene", "method", "atmosphere", "particles", "outcome", 
 
 # -- references ------------------------------------------------------------------------------------------
 
-def elliptical_drop_reference(t_end: float, steps: int = 20000) -> tuple[float, float]:
-    """(a, p_c / rho) at t_end by RK4 of Monaghan's (1994) ODEs dA/dt = A^2 (a^4 - 1)/(a^4 + 1),
-    da/dt = -a A, A(0) = 100, a(0) = 1; p_c / rho = 1/2 a^2 (A^2 - dA/dt) (REFERENCES.md)."""
-    def rates(state: np.ndarray) -> np.ndarray:
-        big_a, a = state
-        return np.array([big_a**2 * (a**4 - 1.0) / (a**4 + 1.0), -a * big_a])
-
-    state = np.array([100.0, 1.0])
-    dt = t_end / steps
-    for _ in range(steps):
-        k1 = rates(state)
-        k2 = rates(state + 0.5 * dt * k1)
-        k3 = rates(state + 0.5 * dt * k2)
-        k4 = rates(state + dt * k3)
-        state = state + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+def elliptical_drop_reference(t_end: float) -> tuple[float, float]:
+    """(a, p_c / rho) at t_end of Monaghan's (1994) drop with A(0) = 100: p_c / rho = 1/2 a^2 (A^2 - dA/dt)
+    (REFERENCES.md), from the ODE of references.monaghan_state."""
+    state = references.monaghan_state(100.0, np.array([t_end]))[0]
     big_a, a = state
-    return float(a), float(0.5 * a**2 * (big_a**2 - rates(state)[0]))
+    return float(a), float(0.5 * a**2 * (big_a**2 - references.monaghan_rates(state)[0]))
 
 
 # -- cases -----------------------------------------------------------------------------------------------

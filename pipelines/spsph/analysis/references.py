@@ -140,27 +140,34 @@ def _hydrostatic_column(reference: dict, frame: frames.Frame, time: float, parti
     return float(np.mean(np.abs(frame["pressure"][fluid] - exact)) / (weight * height))
 
 
-def monaghan_semi_axis(a0: float, times: np.ndarray, steps_per_unit: float = 2e6) -> np.ndarray:
-    """a(t) of dA/dt = A^2 (a^4 - 1)/(a^4 + 1), da/dt = -a A, A(0) = a0, a(0) = 1 (Monaghan 1994,
-    REFERENCES.md "Elliptical drop"), by classical RK4 with steps of at most 1/steps_per_unit."""
-    def rate(state: np.ndarray) -> np.ndarray:
-        stretch, a = state
-        return np.array([stretch ** 2 * (a ** 4 - 1.0) / (a ** 4 + 1.0), -a * stretch])
+def monaghan_rates(state: np.ndarray) -> np.ndarray:
+    """(dA/dt, da/dt) = (A^2 (a^4 - 1)/(a^4 + 1), -a A) of the elliptical drop (Monaghan 1994; REFERENCES.md)."""
+    stretch, a = state
+    return np.array([stretch ** 2 * (a ** 4 - 1.0) / (a ** 4 + 1.0), -a * stretch])
 
+
+def monaghan_state(a0: float, times: np.ndarray, steps_per_unit: float = 2e6) -> np.ndarray:
+    """Rows (A, a) at each of `times` of monaghan_rates from A(0) = a0, a(0) = 1 (REFERENCES.md "Elliptical
+    drop"), by classical RK4 with steps of at most 1/steps_per_unit."""
     result = []
     state, now = np.array([a0, 1.0]), 0.0
     for target in np.atleast_1d(np.asarray(times, dtype=float)):
         count = max(1, math.ceil((target - now) * steps_per_unit))
         dt = (target - now) / count
         for _ in range(count):
-            k1 = rate(state)
-            k2 = rate(state + 0.5 * dt * k1)
-            k3 = rate(state + 0.5 * dt * k2)
-            k4 = rate(state + dt * k3)
+            k1 = monaghan_rates(state)
+            k2 = monaghan_rates(state + 0.5 * dt * k1)
+            k3 = monaghan_rates(state + 0.5 * dt * k2)
+            k4 = monaghan_rates(state + dt * k3)
             state = state + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         now = target
-        result.append(state[1])
+        result.append(state.copy())
     return np.array(result)
+
+
+def monaghan_semi_axis(a0: float, times: np.ndarray, steps_per_unit: float = 2e6) -> np.ndarray:
+    """a(t) of the elliptical drop (monaghan_state)."""
+    return monaghan_state(a0, times, steps_per_unit)[:, 1]
 
 
 def _monaghan_ellipse(reference: dict, frame: frames.Frame, time: float, particles: Particles,
