@@ -271,7 +271,7 @@ class Hydro {
       const auto l = static_cast<std::size_t>(c.j);
       const double r = std::sqrt(c.r2);
       const KernelValue kv = Kernel::template evaluate<Dim>(r, scale);
-      const double dw_dh = -(Dim * kv.w + r * kv.dw_dr) * inverse_h;  // KernelValue::dw_dh without a division
+      const double dw_dh = kv.template dw_dh_from_inverse_h<Dim>(r, inverse_h);
       const double x_j = volume_weight_[l];
       s.number_density += kv.w;
       s.dn_dh += dw_dh;

@@ -20,6 +20,11 @@ struct KernelValue {
   [[nodiscard]] double dw_dh(double r, double h) const {
     return -(Dim * w + r * dw_dr) / h;
   }
+  /// The same with 1/h given, for pair loops that should not divide.
+  template <int Dim>
+  [[nodiscard]] double dw_dh_from_inverse_h(double r, double inverse_h) const {
+    return -(Dim * w + r * dw_dr) * inverse_h;
+  }
 };
 
 /// The factors of W(r, h) = norm f(q) and dW/dr = norm_gradient f'(q), q = r inverse_support, that depend
