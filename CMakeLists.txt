@@ -14,6 +14,7 @@ option(SPSPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(SPSPH_FUZZ "Build tests/fuzz as libFuzzer targets (needs clang++; pipelines/bootstrap fuzz)" OFF)
 option(SPSPH_BUILD_TESTS "Build the tests" ON)
 option(SPSPH_BUILD_BENCH "Build the benchmarks" ON)
+option(SPSPH_NATIVE "Compile for the building machine's CPU (-march=native: FMA and wide vectors)" ON)
 
 # VTK: the one shipped inside paraview-dev (libvtk9-dev conflicts with python3-paraview).
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML
@@ -26,6 +27,14 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 add_library(spsph_warnings INTERFACE)
 target_compile_options(spsph_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        $<$<BOOL:${SPSPH_WERROR}>:-Werror>)
+# -march=native makes the pair loops 1.3-1.5x faster here (README "Benchmarks"); results then differ from a
+# portable build by round-off (fused multiply-adds). -fno-math-errno lets sqrt compile to one instruction.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-march=native SPSPH_HAS_MARCH_NATIVE)
+if(SPSPH_NATIVE AND SPSPH_HAS_MARCH_NATIVE)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-fno-math-errno)
 if(SPSPH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

@@ -1,13 +1,15 @@
 // The generic driver of the SPH passes, templated on method, dimension and kernel: the density pass
 // (smoothing length by Newton-Raphson with bisection fallback, then the method's end step) and the force
 // pass (the method's pair function over all neighbours). Loops gather over j for each i, so they are
-// race-free and deterministic for any thread count.
+// race-free and deterministic for any thread count. In 1D and 2D the density pass keeps each particle's
+// candidates (every j within the grid's reach) for the force pass, which then walks no cells.
 #pragma once
 
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -92,6 +94,10 @@ class Hydro {
                          " materials are defined");
       }
     }
+    if (p_.size() > std::numeric_limits<std::int32_t>::max()) {
+      throw InputError("the run holds " + std::to_string(p_.size()) + " particles; at most " +
+                       std::to_string(std::numeric_limits<std::int32_t>::max()) + " are supported");
+    }
     h_min_ = config.h_min > 0.0 ? config.h_min : 1e-6 * box.size.minCoeff();
     h_max_ = config.h_max;
     if (h_max_ <= 0.0) {
@@ -118,6 +124,7 @@ class Hydro {
     cells_.build(box_, p_.position, max_support() * 1.1);
     p_.reorder(cells_.sorted_order());
     cells_.adopt_sorted_order();
+    candidate_reach_ = 0.0;  // the kept candidate lists name the old order
   }
 
   /// Density pass: h_i from n_i h_i^D = eta^D (Newton-Raphson, steps clipped to [h/2, 2h], bisection
@@ -140,6 +147,8 @@ class Hydro {
 
     std::vector<char> pending(static_cast<std::size_t>(n), 1);
     double cell_size = max_support() * 1.1;
+    if constexpr (keeps_candidates) force_candidates_.resize(static_cast<std::size_t>(n));
+    candidate_reach_ = cell_size;  // the first attempt's reach is the smallest any kept list has
     for (int attempt = 0; attempt < 8; ++attempt) {
       cells_.build(box_, p_.position, cell_size);
       double needed = 0.0;
@@ -181,7 +190,11 @@ class Hydro {
   void compute_forces() {
     const Index n = p_.size();
     const double support = max_support();
-    if (support > cells_.cell_size()) cells_.build(box_, p_.position, support * 1.1);
+    if constexpr (keeps_candidates) {
+      if (support > candidate_reach_) regather_candidates(support * 1.1);
+    } else if (support > cells_.cell_size()) {
+      cells_.build(box_, p_.position, support * 1.1);
+    }
     factors_.resize(static_cast<std::size_t>(n));
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) {
@@ -200,7 +213,7 @@ class Hydro {
       const double support_i2 = support_i * support_i;
       ForceAcc<Dim> acc;
       acc.signal_velocity = 2.0 * p_.sound_speed[k];
-      cells_.for_each_candidate_separation(p_.position[k], p_.position, [&](Index j, const Vec<Dim>& r_ij) {
+      for_each_force_candidate(i, [&](Index j, const Vec<Dim>& r_ij) {
         const double r2 = r_ij.squaredNorm();
         if (r2 == 0.0) return;  // the particle itself (or one at the same place: no direction)
         // Pairs interact within the larger support: r < H_i or r < H_j (the second test only if needed).
@@ -245,6 +258,51 @@ class Hydro {
     Vec<Dim> r_ij;
     double r2;
   };
+
+  /// Whether the density pass keeps each particle's candidates for the force pass: in 1D and 2D (about 20
+  /// per particle at eta 1.2348, 4 bytes each). In 3D there are about 80, so the force pass walks the cells
+  /// again rather than hold 320 bytes per particle.
+  static constexpr bool keeps_candidates = Dim < 3;
+
+  /// Calls f(j, r_ij) for every candidate j of particle i in the force pass: from the kept list (in the
+  /// order the cells were walked) or from the cells.
+  template <class F>
+  void for_each_force_candidate(Index i, F&& f) const {
+    const Vec<Dim>& r_i = p_.position[static_cast<std::size_t>(i)];
+    if constexpr (keeps_candidates) {
+      for (const std::int32_t j : force_candidates_[static_cast<std::size_t>(i)]) {
+        f(Index{j}, box_.separation(r_i, p_.position[static_cast<std::size_t>(j)]));
+      }
+    } else {
+      cells_.for_each_candidate_separation(r_i, p_.position, f);
+    }
+  }
+
+  /// Keeps the candidates of particle i gathered by the density pass (1D and 2D).
+  void keep_candidates(Index i, const std::vector<Candidate>& candidates) {
+    if constexpr (keeps_candidates) {
+      auto& kept = force_candidates_[static_cast<std::size_t>(i)];
+      kept.clear();
+      for (const Candidate& c : candidates) kept.push_back(static_cast<std::int32_t>(c.j));
+    }
+  }
+
+  /// Regathers every particle's candidates within `reach` (when h grew past the reach of the kept lists).
+  void regather_candidates(double reach) {
+    cells_.build(box_, p_.position, reach);
+    const Index n = p_.size();
+    force_candidates_.resize(static_cast<std::size_t>(n));
+#pragma omp parallel
+    {
+      std::vector<Candidate> candidates;
+#pragma omp for schedule(dynamic, 64)
+      for (Index i = 0; i < n; ++i) {
+        gather_candidates(i, reach, candidates);
+        keep_candidates(i, candidates);
+      }
+    }
+    candidate_reach_ = reach;
+  }
 
   /// Fills `candidates` with every j within `radius` of particle i (the particle itself included).
   void gather_candidates(Index i, double radius, std::vector<Candidate>& candidates) const {
@@ -298,13 +356,15 @@ class Hydro {
     if constexpr (requires { Method::fixed_smoothing_length; }) {
       const double support = Kernel::template support<Dim>(h);
       if (support > cell_size) return support;
-      gather_candidates(i, support, candidates);
+      gather_candidates(i, cell_size, candidates);
+      keep_candidates(i, candidates);
       density_end(i, density_sums(i, h, candidates));
       return 0.0;
     }
     double h_low = 0.0;
     double h_high = std::numeric_limits<double>::infinity();
     gather_candidates(i, cell_size, candidates);
+    keep_candidates(i, candidates);
     for (int iteration = 0; iteration < 100; ++iteration) {
       if (!(h >= h_min_ && h <= h_max_)) {
         p_.smoothing_length[k] = h;
@@ -383,6 +443,8 @@ class Hydro {
   CellList<Dim> cells_;
   std::vector<double> volume_weight_;
   std::vector<ParticleFactors> factors_;  // per-particle factors of the force pass
+  std::vector<std::vector<std::int32_t>> force_candidates_;  // kept candidates j of each i (1D, 2D)
+  double candidate_reach_ = 0.0;  // every kept list holds all j within this distance (0: none kept)
   double h_min_ = 0.0;
   double h_max_ = 0.0;
 };

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "core/hydro.hpp"
+#include "integrators/leapfrog.hpp"
 #include "methods/registry.hpp"
 #include "support/lattice.hpp"
 
@@ -73,10 +74,29 @@ void force_loop(benchmark::State& state) {
   state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
 }
 
+/// Whole time steps as the solver takes them (sort, kick-drift, density, forces, kick) at the CFL step.
+/// Counter: particle-steps per second.
+template <class Method>
+void step_loop(benchmark::State& state) {
+  SquareFixture<Method> fixture(state);
+  fixture.hydro.compute_forces();
+  Leapfrog<Method, 2, CubicSpline> leapfrog(fixture.hydro);
+  double particle_steps = 0.0;
+  for (auto _ : state) {
+    const double dt = time_step<CubicSpline>(fixture.particles, fixture.config);
+    fixture.hydro.sort_particles();
+    leapfrog.step(fixture.particles, fixture.box, dt);
+    particle_steps += static_cast<double>(fixture.particles.size());
+  }
+  state.counters["particle-steps/s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+}
+
 BENCHMARK_TEMPLATE(density_loop, Ssph)->Args({128, 1})->Args({128, 2})->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(force_loop, Ssph)->Args({128, 1})->Args({128, 2})->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(force_loop, Disph)->Args({128, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(force_loop, Spsph)->Args({128, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(step_loop, Ssph)->Args({128, 1})->Args({128, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(step_loop, Spsph)->Args({128, 1})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace spsph
