@@ -28,11 +28,13 @@ add_library(spsph_warnings INTERFACE)
 target_compile_options(spsph_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        $<$<BOOL:${SPSPH_WERROR}>:-Werror>)
 # -march=native makes the pair loops 1.3-1.5x faster here (README "Benchmarks"); results then differ from a
-# portable build by round-off (fused multiply-adds). -fno-math-errno lets sqrt compile to one instruction.
+# portable build by round-off (fused multiply-adds). AVX-512 is left out: it measured no faster here, and
+# valgrind cannot run it. -fno-math-errno lets sqrt compile to one instruction.
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-march=native SPSPH_HAS_MARCH_NATIVE)
+check_cxx_compiler_flag(-mno-avx512f SPSPH_HAS_MNO_AVX512F)
 if(SPSPH_NATIVE AND SPSPH_HAS_MARCH_NATIVE)
-  add_compile_options(-march=native)
+  add_compile_options(-march=native $<$<BOOL:${SPSPH_HAS_MNO_AVX512F}>:-mno-avx512f>)
 endif()
 add_compile_options(-fno-math-errno)
 if(SPSPH_SANITIZE)

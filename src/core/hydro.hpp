@@ -132,17 +132,18 @@ class Hydro {
   void compute_density() {
     const Index n = p_.size();
     volume_weight_.resize(static_cast<std::size_t>(n));
-#pragma omp parallel for schedule(static)
-    for (Index i = 0; i < n; ++i)
-      volume_weight_[static_cast<std::size_t>(i)] = Method::volume_weight(p_, i, eos_);
+    Index first_bad = n;
+#pragma omp parallel for schedule(static) reduction(min : first_bad)
     for (Index i = 0; i < n; ++i) {
-      const double x = volume_weight_[static_cast<std::size_t>(i)];
-      if (!(x > 0.0) || !std::isfinite(x)) {
-        throw InstabilityError("particle " + std::to_string(p_.particle_id[static_cast<std::size_t>(i)]) +
-                               ": volume weight x = " + std::to_string(x) + " of method " +
-                               std::string(Method::name) +
-                               " is not positive (pseudo-mass or pressure weight)");
-      }
+      const double x = Method::volume_weight(p_, i, eos_);
+      volume_weight_[static_cast<std::size_t>(i)] = x;
+      if (!(x > 0.0) || !std::isfinite(x)) first_bad = std::min(first_bad, i);
+    }
+    if (first_bad < n) {
+      const auto k = static_cast<std::size_t>(first_bad);
+      throw InstabilityError("particle " + std::to_string(p_.particle_id[k]) +
+                             ": volume weight x = " + std::to_string(volume_weight_[k]) + " of method " +
+                             std::string(Method::name) + " is not positive (pseudo-mass or pressure weight)");
     }
 
     std::vector<char> pending(static_cast<std::size_t>(n), 1);
@@ -442,7 +443,7 @@ class Hydro {
   MethodParameters parameters_;
   CellList<Dim> cells_;
   std::vector<double> volume_weight_;
-  std::vector<ParticleFactors> factors_;  // per-particle factors of the force pass
+  std::vector<ParticleFactors> factors_;                     // per-particle factors of the force pass
   std::vector<std::vector<std::int32_t>> force_candidates_;  // kept candidates j of each i (1D, 2D)
   double candidate_reach_ = 0.0;  // every kept list holds all j within this distance (0: none kept)
   double h_min_ = 0.0;

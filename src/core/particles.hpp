@@ -84,11 +84,22 @@ struct ParticleSet {
     });
   }
 
-  /// Puts particle order[k] at index k in every field (order is a permutation of 0..N-1).
+  /// Puts particle order[k] at index k in every field (order is a permutation of 0..N-1); nothing to do
+  /// when it is the identity (particles that stayed in their cells).
   void reorder(const std::vector<Index>& order) {
-    for_each_field([&order](auto& field) {
+    const auto n = static_cast<std::int64_t>(order.size());
+    bool identity = true;
+    for (std::int64_t k = 0; k < n && identity; ++k) identity = order[static_cast<std::size_t>(k)] == k;
+    if (identity) return;
+    for_each_field([&order, n](auto& field) {
       std::decay_t<decltype(field)> sorted(field.size());
-      for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = field[static_cast<std::size_t>(order[k])];
+#ifdef _OPENMP  // the I/O library includes this header without OpenMP
+#pragma omp parallel for schedule(static)
+#endif
+      for (std::int64_t k = 0; k < n; ++k) {
+        sorted[static_cast<std::size_t>(k)] =
+            field[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+      }
       field.swap(sorted);
     });
   }

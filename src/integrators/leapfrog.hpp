@@ -63,11 +63,11 @@ class Leapfrog {
   void step(ParticleSet<Dim>& p, const Box<Dim>& box, double dt) {
     const Index n = p.size();
     const auto size = static_cast<std::size_t>(n);
+    const bool integrated = hydro_.integrated_pseudo_density();
     velocity_half_.resize(size);
     energy_half_.resize(size);
-    pseudo_mass_half_.resize(size);
-    pseudo_density_half_.resize(size);
-    const bool integrated = hydro_.integrated_pseudo_density();
+    if constexpr (Method::evolves_pseudo_mass) pseudo_mass_half_.resize(size);
+    if (integrated) pseudo_density_half_.resize(size);
     const double half = 0.5 * dt;
 #pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) {
@@ -115,8 +115,8 @@ class Leapfrog {
   Hydro<Method, Dim, Kernel>& hydro_;
   std::vector<Vec<Dim>> velocity_half_;
   std::vector<double> energy_half_;
-  std::vector<double> pseudo_mass_half_;
-  std::vector<double> pseudo_density_half_;
+  std::vector<double> pseudo_mass_half_;     // only for methods that evolve Z
+  std::vector<double> pseudo_density_half_;  // only for the integrated pseudo-density
 };
 
 }  // namespace spsph

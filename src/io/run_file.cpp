@@ -761,20 +761,25 @@ Handle create_group(const Target& target, const Location& at, const std::string&
 
 /// A rank-1 dataset (columns == 0) or a (rows, columns) dataset of T.
 template <class T>
-void write_dataset(const Target& target, const Location& at, const std::string& name,
-                   const std::vector<T>& values, std::size_t columns) {
+void write_dataset(const Target& target, const Location& at, const std::string& name, const T* values,
+                   std::size_t count, std::size_t columns) {
   const std::string label = child_path(at, name);
-  const std::array<hsize_t, 2> dims{columns == 0 ? values.size() : values.size() / columns, columns};
+  const std::array<hsize_t, 2> dims{columns == 0 ? count : count / columns, columns};
   const Handle space(target.check(H5Screate_simple(columns == 0 ? 1 : 2, dims.data(), nullptr), label),
                      H5Sclose);
   const Handle dataset(target.check(H5Dcreate2(at.id, name.c_str(), file_type<T>(), space.get(), H5P_DEFAULT,
                                                H5P_DEFAULT, H5P_DEFAULT),
                                     label),
                        H5Dclose);
-  if (!values.empty()) {
-    target.check(H5Dwrite(dataset.get(), memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
-                 label);
+  if (count > 0) {
+    target.check(H5Dwrite(dataset.get(), memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values), label);
   }
+}
+
+template <class T>
+void write_dataset(const Target& target, const Location& at, const std::string& name,
+                   const std::vector<T>& values, std::size_t columns) {
+  write_dataset(target, at, name, values.data(), values.size(), columns);
 }
 
 /// A per-particle field, checked against the particle count first.
@@ -794,6 +799,11 @@ void write_vectors(const Target& target, const Location& at, const std::string& 
   if (vectors.size() != n) {
     throw OutputError(target.path + ": cannot write " + child_path(at, name) + ": the field has " +
                       std::to_string(vectors.size()) + " entries for " + std::to_string(n) + " particles");
+  }
+  if (columns == static_cast<std::size_t>(Dim)) {  // Vec<Dim> entries are Dim contiguous doubles: no copy
+    static_assert(sizeof(Vec<Dim>) == Dim * sizeof(double));
+    write_dataset(target, at, name, vectors.empty() ? nullptr : vectors.front().data(), n * columns, columns);
+    return;
   }
   std::vector<double> flat(n * columns, 0.0);
   for (std::size_t i = 0; i < n; ++i) {

@@ -6,6 +6,10 @@ that a change made for speed shows at once whether it changed the result. The ru
 for any thread count, so the metrics are the same in every repeat.
 
     /usr/bin/python3 tests/bench/square_run.py [--n 128] [--end-time 4] [--repeats 3] [--methods ssph,disph,spsph]
+
+With --output-interval DT every run also writes a frame every DT (the scene's cadence is 0.1), and the
+script prints the share of the wall time spent on output: the median of (wall with frames - wall without) /
+wall with frames, from pairs of runs taken back to back.
 """
 import argparse
 import json
@@ -32,6 +36,8 @@ def main() -> int:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--methods", default="ssph,disph,spsph")
     parser.add_argument("--solver", default=os.environ.get("SPSPH_SOLVER", str(REPO / "build" / "spsph-solver")))
+    parser.add_argument("--output-interval", type=float, default=0.0,
+                        help="also time runs with a frame every this much time; print output's share")
     args = parser.parse_args()
 
     with tempfile.TemporaryDirectory(prefix="spsph-bench-") as scratch:
@@ -45,12 +51,19 @@ def main() -> int:
         print(f"{'method':8} {'wall [s]':>10} {'steps':>7} {'particle-steps/s':>18} {'std(P)/P':>9} "
               f"{'inside':>7} {'corner':>7}  all wall times [s]")
         for method in args.methods.split(","):
-            walls, rates, steps, metrics = [], [], 0, {}
+            walls, rates, steps, metrics, output_shares = [], [], 0, {}, []
             for repeat in range(args.repeats):
                 out = Path(scratch) / f"{method}_{repeat}"
-                subprocess.run([args.solver, str(run_file), "--output", str(out), "--method", method, "--cfl", "0.1",
-                                "--threads", str(args.threads), "--quiet"], check=True)
+                command = [args.solver, str(run_file), "--method", method, "--cfl", "0.1", "--threads",
+                           str(args.threads), "--quiet"]
+                subprocess.run(command + ["--output", str(out)], check=True)
                 info = json.loads((out / "run.json").read_text())
+                if args.output_interval > 0.0:
+                    framed = Path(scratch) / f"{method}_{repeat}_frames"
+                    subprocess.run(command + ["--output", str(framed), "--output-interval",
+                                              repr(args.output_interval)], check=True)
+                    with_frames = json.loads((framed / "run.json").read_text())["wall_time_s"]
+                    output_shares.append((with_frames - info["wall_time_s"]) / with_frames)
                 walls.append(info["wall_time_s"])
                 rates.append(info["particle_steps_per_second"])
                 steps = info["steps"]
@@ -59,6 +72,9 @@ def main() -> int:
             print(f"{method:8} {statistics.median(walls):10.1f} {steps:7d} {statistics.median(rates):18.3e} "
                   f"{metrics['pressure_scatter']:9.4f} {100 * metrics['fraction_inside']:6.2f}% "
                   f"{metrics['corner_fill']:7.2f}  " + " ".join(f"{w:.1f}" for w in walls), flush=True)
+            if output_shares:
+                print(f"{'':8} output every {args.output_interval}: {100 * statistics.median(output_shares):.1f} % "
+                      "of the wall time (" + ", ".join(f"{100 * x:.1f}" for x in output_shares) + ")", flush=True)
     return 0
 
 
