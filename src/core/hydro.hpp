@@ -253,11 +253,15 @@ class Hydro {
   }
 
  private:
-  /// A candidate neighbour of the density pass: index and minimum-image separation r_i - r_j.
+  /// A candidate neighbour of the density pass: index and minimum-image separation r_i - r_j, and the
+  /// kernel terms of the last h tried (number_sums writes them, density_sums reads them).
   struct Candidate {
     Index j;
     Vec<Dim> r_ij;
     double r2;
+    double w = 0.0;             // W(r_ij, h)
+    double dw_dh = 0.0;         // dW/dh
+    double dw_dr_over_r = 0.0;  // (dW/dr) / r, 0 for the particle itself
   };
 
   /// Whether the density pass keeps each particle's candidates for the force pass: in 1D and 2D (about 20
@@ -316,40 +320,50 @@ class Hydro {
                                          });
   }
 
-  /// The density sums of particle i at smoothing length h over gathered candidates.
-  [[nodiscard]] DensityAcc<Dim> density_sums(Index i, double h,
-                                             const std::vector<Candidate>& candidates) const {
+  /// The number-density sums n_i and dn_i/dh at smoothing length h (all the iteration of h needs). Keeps
+  /// each candidate's kernel terms, so that density_sums at the converged h evaluates no kernel.
+  [[nodiscard]] DensityAcc<Dim> number_sums(double h, std::vector<Candidate>& candidates) const {
     DensityAcc<Dim> s;
-    const Vec<Dim> v_i = p_.velocity[static_cast<std::size_t>(i)];
     const KernelScale scale = Kernel::template scale<Dim>(h);
     const double support = Kernel::template support<Dim>(h);
     const double support2 = support * support;
     const double inverse_h = 1.0 / h;
-    for (const Candidate& c : candidates) {
+    for (Candidate& c : candidates) {
       if (c.r2 >= support2) continue;
-      const auto l = static_cast<std::size_t>(c.j);
       const double r = std::sqrt(c.r2);
       const KernelValue kv = Kernel::template evaluate<Dim>(r, scale);
-      const double dw_dh = kv.template dw_dh_from_inverse_h<Dim>(r, inverse_h);
-      const double x_j = volume_weight_[l];
-      s.number_density += kv.w;
-      s.dn_dh += dw_dh;
-      s.weighted_density += x_j * kv.w;
-      s.dy_dh += x_j * dw_dh;
+      c.w = kv.w;
+      c.dw_dh = kv.template dw_dh_from_inverse_h<Dim>(r, inverse_h);
+      c.dw_dr_over_r = r > 0.0 ? kv.dw_dr / r : 0.0;
+      s.number_density += c.w;
+      s.dn_dh += c.dw_dh;
       ++s.neighbours;
-      if (r > 0.0) {
-        const Vec<Dim> grad_w = (kv.dw_dr / r) * c.r_ij;
-        const Vec<Dim> v_ij = v_i - p_.velocity[l];
-        s.divergence_sum += x_j * v_ij.dot(grad_w);
-        s.curl_sum += x_j * cross<Dim>(v_ij, grad_w);
-      }
     }
     return s;
   }
 
+  /// Completes the sums of number_sums(h) (same h, same candidates): y_i, dy_i/dh, div v and curl v terms.
+  void density_sums(Index i, double h, const std::vector<Candidate>& candidates, DensityAcc<Dim>& s) const {
+    const Vec<Dim> v_i = p_.velocity[static_cast<std::size_t>(i)];
+    const double support = Kernel::template support<Dim>(h);
+    const double support2 = support * support;
+    for (const Candidate& c : candidates) {
+      if (c.r2 >= support2) continue;
+      const auto l = static_cast<std::size_t>(c.j);
+      const double x_j = volume_weight_[l];
+      s.weighted_density += x_j * c.w;
+      s.dy_dh += x_j * c.dw_dh;
+      const Vec<Dim> grad_w = c.dw_dr_over_r * c.r_ij;
+      const Vec<Dim> v_ij = v_i - p_.velocity[l];
+      s.divergence_sum += x_j * v_ij.dot(grad_w);
+      s.curl_sum += x_j * cross<Dim>(v_ij, grad_w);
+    }
+  }
+
   /// Iterates h_i and, once converged, runs the end step. Returns 0 when done, the support radius it
   /// needs when the neighbour grid is too coarse, or -1 when h left [h_min, h_max]. The candidates
-  /// within the grid's reach are gathered once, so each iteration only re-evaluates the kernel.
+  /// within the grid's reach are gathered once, so each iteration only re-evaluates the kernel for n_i,
+  /// and the other sums are taken once, at the converged h.
   double density_particle(Index i, double cell_size, std::vector<Candidate>& candidates) {
     const auto k = static_cast<std::size_t>(i);
     const double target = std::pow(config_.eta, Dim);
@@ -359,7 +373,9 @@ class Hydro {
       if (support > cell_size) return support;
       gather_candidates(i, cell_size, candidates);
       keep_candidates(i, candidates);
-      density_end(i, density_sums(i, h, candidates));
+      DensityAcc<Dim> s = number_sums(h, candidates);
+      density_sums(i, h, candidates, s);
+      density_end(i, s);
       return 0.0;
     }
     double h_low = 0.0;
@@ -376,11 +392,12 @@ class Hydro {
         p_.smoothing_length[k] = h;
         return support;
       }
-      const DensityAcc<Dim> s = density_sums(i, h, candidates);
+      DensityAcc<Dim> s = number_sums(h, candidates);
       const double h_pow = std::pow(h, Dim);
       const double residual = s.number_density * h_pow - target;
       if (std::abs(residual) <= config_.h_tolerance * Dim * target) {
         p_.smoothing_length[k] = h;
+        density_sums(i, h, candidates, s);
         density_end(i, s);
         return 0.0;
       }
