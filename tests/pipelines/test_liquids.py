@@ -7,6 +7,7 @@ import csv
 import math
 import os
 
+import numpy as np
 import pytest
 
 from spsph import solver
@@ -95,3 +96,29 @@ def test_gas_disc_stays_sharp_for_the_best_method(matrix, case):
     spsph = next(r for r in rows if r["method"] == "spsph")
     assert spsph["failure"] == "none" and spsph["error"] < 0.02, spsph
     assert all(math.isfinite(r["error"]) for r in rows if r["failure"] == "none")
+
+
+def test_drop_measures_are_exact_for_monaghans_ellipse():
+    # A lattice disc strained affinely to Monaghan's a(0.0076) with his pressure field p = p_c (1 - s^2):
+    # the semi-axis, area and central-pressure measures recover the exact values to round-off (1e-12), and a
+    # drop 1 % too wide reads 1 % (the measures can fail).
+    grid = np.arange(-1.0, 1.0 + 1e-9, 0.05)
+    x, y = (g.ravel() for g in np.meshgrid(grid, grid))
+    keep = x**2 + y**2 <= 1.0
+    x, y = x[keep], y[keep]
+    ids = np.arange(x.size)
+    a, pc = liquids.elliptical_drop_reference(0.0076)
+
+    def frame(sx, sy, pressure):
+        return {"particle_id": ids, "position": np.column_stack([sx * x, sy * y, 0.0 * x]),
+                "pressure": pressure, "density": np.ones_like(x)}
+
+    exact = frame(a, 1.0 / a, pc * (1.0 - x**2 - y**2))
+    fr = liquids.Frames(frame(1.0, 1.0, 0.0 * x), exact, 0.0076, {int(i): "drop" for i in ids})
+    _, value, reference = liquids.elliptical_drop_metric(fr, {})
+    assert value == pytest.approx(reference, rel=1e-12)
+    assert liquids.elliptical_drop_area(fr) == pytest.approx(1.0, rel=1e-12)
+    measured, pressure_reference = liquids.elliptical_drop_central_pressure(fr)
+    assert measured == pytest.approx(pressure_reference, rel=1e-12)
+    wide = liquids.Frames(fr.first, frame(1.01 * a, 1.0 / a, exact["pressure"]), 0.0076, fr.region_of)
+    assert liquids.elliptical_drop_metric(wide, {})[1] / reference == pytest.approx(1.01, rel=1e-12)

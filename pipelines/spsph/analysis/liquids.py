@@ -16,15 +16,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from .. import frames, runfile, solver
+from ..plots import _save
 from ..scene import build_particles, load_scene
 from . import references
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
 CSV_COLUMNS = ("case", "scene", "method", "atmosphere", "particles", "outcome", "failure", "message", "time",
                "steps", "pressure_clamps", "wall_crossings", "atmosphere_escaped", "metric", "value", "reference",
-               "error", "tolerance", "within_tolerance", "wall_time_s")
+               "error", "tolerance", "within_tolerance", "central_pressure_over_rho", "central_pressure_reference",
+               "wall_time_s")
 
 
 # -- references ------------------------------------------------------------------------------------------
@@ -158,6 +161,28 @@ def elliptical_drop_metric(fr: Frames, _: dict) -> tuple[str, float, float]:
     return "semi_axis_a", value, elliptical_drop_reference(fr.last_time)[0]
 
 
+def elliptical_drop_central_pressure(fr: Frames) -> tuple[float, float]:
+    """(measured, Monaghan) p_c / rho at the last frame: the mean of P / (rho (1 - s^2)) over the liquid with
+    s^2 = (x / a)^2 + (y a)^2 < 0.2^2, a the ODE's semi-axis; exact for the analytic field p = p_c (1 - s^2)
+    (REFERENCES.md: p_c / rho = 1/2 a^2 (A^2 - dA/dt))."""
+    a, reference = elliptical_drop_reference(fr.last_time)
+    mask = _fluid_mask(fr.regions(fr.last))
+    position = fr.last["position"][mask]
+    s2 = (position[:, 0] / a) ** 2 + (position[:, 1] * a) ** 2
+    inside = s2 < 0.2**2
+    measured = fr.last["pressure"][mask][inside] / (fr.last["density"][mask][inside] * (1.0 - s2[inside]))
+    return (float(np.mean(measured)) if measured.size else math.nan), reference
+
+
+def elliptical_drop_area(fr: Frames) -> float:
+    """sqrt(<x^2> <y^2>) at the last frame over its value at the first: 1 for an incompressible affine strain,
+    > 1 where the discrete divergence misses part of the stretch."""
+    def moment(frame: dict) -> float:
+        position = frame["position"][_fluid_mask(fr.regions(frame))]
+        return math.sqrt(float(np.mean(position[:, 0] ** 2)) * float(np.mean(position[:, 1] ** 2)))
+    return moment(fr.last) / moment(fr.first)
+
+
 def water_column_metric(fr: Frames, case_info: dict) -> tuple[str, float, float]:
     """Mean |P - rho0 g (H - y)| / (rho0 g H) of the liquid below its top three layers (reference 0)."""
     rho0, g, height, spacing = case_info["rho0"], case_info["g"], case_info["height"], case_info["spacing"]
@@ -224,7 +249,8 @@ def run_case(case: Case, method: str, output_root: Path, threads: int = 1) -> di
     fr = _frames(folder, particles)
     tolerance = TOLERANCES[case.scene]
     row.update(wall_crossings="", atmosphere_escaped="", metric="", value="", reference="", error="",
-               tolerance=tolerance, within_tolerance=False)
+               tolerance=tolerance, within_tolerance=False, central_pressure_over_rho="",
+               central_pressure_reference="")
     if fr is None:
         return row
     case_info = _case_info(scene)
@@ -233,6 +259,8 @@ def run_case(case: Case, method: str, output_root: Path, threads: int = 1) -> di
         inner_upper = np.array(scene.domain.upper) if case.scene == "dam_break" else np.array([1.0, 1.0, 0.0])
         row["wall_crossings"] = wall_crossings(fr, inner_lower, inner_upper)
     row["atmosphere_escaped"] = atmosphere_escaped(fr, scene.resolution.spacing)
+    if case.scene == "elliptical_drop":
+        row["central_pressure_over_rho"], row["central_pressure_reference"] = elliptical_drop_central_pressure(fr)
     name, value, reference = METRICS[case.scene](fr, case_info)
     error = abs(value - reference) / abs(reference) if reference != 0.0 else abs(value)
     finite = math.isfinite(value)
@@ -299,6 +327,7 @@ VALIDATION_CASES = (
     Case("water_column_atmosphere_1e-3", "water_column", {"resolution.spacing": 0.05, "scene.end_time": 1.0,
                                                            **_COLUMN}, 1e-3, 0.1 * 1e-3 * 1000.0 * 44.29**2),
     Case("dam_break_vacuum", "dam_break", {"resolution.spacing": 0.0028575, **_DAM}),
+    Case("dam_break_vacuum_a40", "dam_break", {"resolution.spacing": 0.00142875, **_DAM}),  # resolution study
     Case("dam_break_atmosphere_1e-3", "dam_break", {"resolution.spacing": 0.0028575, **_DAM}, 1e-3,
          0.1 * 1e-3 * 1000.0 * 15.0**2),
     Case("gas_disc_1e-3", "gas_disc_in_thin_atmosphere", {}),
@@ -307,11 +336,77 @@ VALIDATION_CASES = (
 )
 
 
+# The drop's error against the number of neighbours (WCSPH, 40 per radius): constant h on a lattice that the
+# strain stretches 2x along y; alpha 0 isolates the kernel sums, alpha 0.1 adds PySPH's viscosity.
+ETA_STUDY_ETAS = (1.2348, 1.6, 2.0, 2.5, 3.0)
+ETA_STUDY_ALPHAS = (0.0, 0.01, 0.1)
+
+
+def eta_study(output_root: Path, spacing: float = 0.025, method: str = "wcsph", threads: int = 1) -> list[dict]:
+    """The elliptical drop at each eta and alpha of ETA_STUDY_*: a(0.0076) error, the area drift and p_c / rho;
+    writes elliptical_drop_eta.csv and elliptical_drop_eta.png under output_root."""
+    rows = []
+    for alpha in ETA_STUDY_ALPHAS:
+        for eta in ETA_STUDY_ETAS:
+            case = Case(f"eta_study/alpha_{alpha:g}_eta_{eta:g}", "elliptical_drop",
+                        {"resolution.spacing": spacing, "method.eta": eta, "method.viscosity.alpha": alpha})
+            row = run_case(case, method, output_root, threads)
+            folder = output_root / case.name / method
+            scene = load_scene(folder / "elliptical_drop.toml").with_overrides({**case.overrides,
+                                                                                "method.name": method})
+            fr = _frames(folder, build_particles(scene, report=lambda _: None))
+            rows.append({"eta": eta, "alpha": alpha, "outcome": row["outcome"], "a": row["value"],
+                         "a_reference": row["reference"], "error": row["error"],
+                         "area_ratio": elliptical_drop_area(fr) if fr is not None else "",
+                         "central_pressure_over_rho": row["central_pressure_over_rho"],
+                         "central_pressure_reference": row["central_pressure_reference"]})
+    _write_rows(output_root / "elliptical_drop_eta.csv", rows)
+    _plot_eta_study(rows, output_root / "elliptical_drop_eta.png")
+    return rows
+
+
+def _write_rows(target: Path, rows: list[dict]) -> None:
+    temporary = target.with_name(target.name + ".tmp")
+    with open(temporary, "w", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(temporary, target)
+
+
+def _plot_eta_study(rows: list[dict], target: Path) -> None:
+    figure = Figure(figsize=(10, 4))
+    left, right = figure.add_subplot(1, 2, 1), figure.add_subplot(1, 2, 2)
+    for alpha in ETA_STUDY_ALPHAS:
+        mine = [r for r in rows if r["alpha"] == alpha and r["error"] != ""]
+        etas = [r["eta"] for r in mine]
+        left.plot(etas, [100.0 * (r["a"] / r["a_reference"] - 1.0) for r in mine], "o-", label=f"alpha {alpha:g}")
+        right.plot(etas, [r["central_pressure_over_rho"] for r in mine], "o-", label=f"alpha {alpha:g}")
+    left.axhspan(-1.0, 1.0, color="0.9", label="1 % goal")
+    left.set_xlabel("eta")
+    left.set_ylabel("a(0.0076) / a_Monaghan - 1 [%]")
+    left.legend()
+    right.axhline(rows[0]["central_pressure_reference"], color="k", ls="--", label="Monaghan 1222")
+    right.set_xlabel("eta")
+    right.set_ylabel("p_c / rho at t = 0.0076")
+    right.legend()
+    figure.suptitle("Elliptical drop, WCSPH, 40 particles per radius")
+    figure.tight_layout()
+    _save(figure, target)
+
+
 if __name__ == "__main__":
     import sys
 
     root = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("runs/liquids")
+    if "--eta-study" in sys.argv:  # only the drop's study of eta and alpha (the full set ends with it)
+        for result in eta_study(root):
+            print(result)
+        sys.exit(0)
     for result in run_matrix(root, TEST_CASES if "--quick" in sys.argv else VALIDATION_CASES):
         print(",".join(str(result[key]) for key in ("case", "method", "outcome", "failure", "value", "reference",
                                                     "error", "pressure_clamps", "wall_crossings",
                                                     "atmosphere_escaped")))
+    if "--quick" not in sys.argv:
+        for result in eta_study(root):
+            print(result)

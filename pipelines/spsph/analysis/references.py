@@ -172,10 +172,13 @@ def monaghan_semi_axis(a0: float, times: np.ndarray, steps_per_unit: float = 2e6
 
 def _monaghan_ellipse(reference: dict, frame: frames.Frame, time: float, particles: Particles,
                       scene: Scene) -> float:
-    """|a - a(t)| / a(t), a = the largest |x| of the drop's particles (its semi-axis along x)."""
+    """|a - a(t)| / a(t), a = sqrt(<x^2>(t) / <x^2>(0)) over the drop (a uniform ellipse has <x^2> = a^2 / 4;
+    the largest |x| of the particle centres sits half a spacing inside the surface, 2 % low at 40/radius)."""
     fluid = _fluid(frame, particles, scene)
     exact = float(monaghan_semi_axis(reference["a0"], np.array([time]))[0])
-    measured = float(np.max(np.abs(frame["position"][fluid, 0])))
+    start = np.isin(particles.particle_id, np.rint(frame["particle_id"][fluid]).astype(np.int64))
+    measured = math.sqrt(float(np.mean(frame["position"][fluid, 0] ** 2)) /
+                         float(np.mean(particles.position[start, 0] ** 2)))
     return abs(measured - exact) / exact
 
 
