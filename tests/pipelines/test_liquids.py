@@ -63,11 +63,15 @@ def _best(rows, case):
 
 def test_elliptical_drop_best_method(matrix):
     best = _best(matrix[1], "elliptical_drop_vacuum")
-    # At 20 particles per radius (eta = 2) the best measured method (WCSPH) is 2.2 % off Monaghan's a(0.0076)
-    # = 0.514 (the 1 % goal needs the validation resolution); 0.04 admits it, while the summation methods'
-    # surface tension leaves SSPH/SPSPH at 6 %, ballistic motion (no pressure) gives a = 0.24 and a drop that
-    # does not deform a = 1 (50-95 % off).
-    assert best["error"] < 0.04, best
+    # At 20 particles per radius (the scene's eta 3, alpha 0.01) the best method (WCSPH) is 0.54 % off
+    # Monaghan's a(0.0076) = 0.514: the issue's 1 % goal holds already here. A smaller eta fails it (the
+    # stretched lattice: 4.4 % at eta 1.6, 40/radius), so does alpha 0.1's viscosity at 20/radius (1.1 %),
+    # and the summation methods' surface tension (SSPH, SPSPH 27-28 %).
+    assert best["method"] == "wcsph" and best["error"] < 0.01, best
+    # p_c / rho: measured 1092 against 1222 (11 % low). The weakly compressible pressure still rings
+    # acoustically (period 2 R / c0 = 1.4 ms, five periods in the run) and 20/radius resolves the centre with
+    # a few particles: 0.2 admits that, and rejects a drop without pressure (0) or SSPH's tension (-3e4).
+    assert best["central_pressure_over_rho"] == pytest.approx(best["central_pressure_reference"], rel=0.2), best
 
 
 def test_water_column_best_method(matrix):

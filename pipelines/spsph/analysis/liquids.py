@@ -395,12 +395,78 @@ def _plot_eta_study(rows: list[dict], target: Path) -> None:
     _save(figure, target)
 
 
+# Martin & Moyce's (1952, Fig. 3) smaller column, a = 1.125 in (REFERENCES.md "Dam break"): (T, Z/a). The
+# scene scores the a = 2.25 in series; the two differ by 4.2 % at T = 2.98 (the experiment's own spread).
+MARTIN_MOYCE_SMALL_COLUMN = ((0.849, 1.245), (1.212, 1.443), (1.602, 1.884), (2.283, 2.689), (2.950, 3.728),
+                             (3.598, 4.528), (3.905, 4.999), (4.592, 5.841), (4.961, 6.271), (5.316, 6.717))
+# WCSPH's surge front against the wall condition and DualSPHysics' defaults (CaseDambreakVal2D: h = sqrt(2) dp,
+# i.e. eta = 2 h / (gamma_K dp) = 1.49 for the Wendland C2; c0 = coefsound 20 x sqrt(g H) = 21.2 m/s), at
+# a/20 and a/40, to T = 3.
+DAM_STUDY_VARIANTS = {"scene": {}, "free_slip": {"method.wall_slip": "free_slip"},
+                      "dualsphysics_defaults": {"method.eta": 1.49, "material.1.c0": 21.2}}
+DAM_STUDY_SPACINGS = {"a/20": 0.0028575, "a/40": 0.00142875}
+
+
+def dam_break_fronts(run_dir: Path, case: Case, method: str) -> tuple[np.ndarray, np.ndarray]:
+    """(T, Z/a) of every frame of a dam-break run, Z the largest x of the liquid."""
+    scene = load_scene(run_dir / "dam_break.toml").with_overrides({**case.overrides, "method.name": method})
+    particles = build_particles(scene, report=lambda _: None)
+    region_of = {int(pid): particles.region_names[int(rid)]
+                 for pid, rid in zip(particles.particle_id, particles.region_id)}
+    a, g = scene.reference["a"], scene.reference["g"]
+    times, fronts = [], []
+    for entry in frames.read_pvd(run_dir):
+        frame = frames.read_frame(entry.path)
+        names = np.array([region_of[int(i)] for i in frame["particle_id"]])
+        times.append(entry.time * math.sqrt(2.0 * g / a))
+        fronts.append(float(np.max(frame["position"][_fluid_mask(names), 0]) - scene.domain.lower[0]) / a)
+    return np.array(times), np.array(fronts)
+
+
+def dam_break_study(output_root: Path, method: str = "wcsph", threads: int = 1) -> list[dict]:
+    """WCSPH's dam break at each of DAM_STUDY_SPACINGS x DAM_STUDY_VARIANTS to T = 3: Z/a against both Martin &
+    Moyce series; writes dam_break_study.csv and dam_break_front.png under output_root."""
+    rows, curves = [], {}
+    small = np.array(MARTIN_MOYCE_SMALL_COLUMN)
+    for label, spacing in DAM_STUDY_SPACINGS.items():
+        for variant, overrides in DAM_STUDY_VARIANTS.items():
+            case = Case(f"dam_study/{variant}_{label.replace('/', '')}", "dam_break",
+                        {"resolution.spacing": spacing, **_DAM, **overrides})
+            row = run_case(case, method, output_root, threads)
+            if row["value"] != "":
+                curves[f"{variant}, {label}"] = dam_break_fronts(output_root / case.name / method, case, method)
+            t_scaled = float(curves[f"{variant}, {label}"][0][-1]) if row["value"] != "" else math.nan
+            small_reference = float(np.interp(t_scaled, small[:, 0], small[:, 1]))
+            rows.append({"variant": variant, "resolution": label, "outcome": row["outcome"],
+                         "T": t_scaled, "z_over_a": row["value"], "reference_2_25in": row["reference"],
+                         "error_2_25in": row["error"], "reference_1_125in": small_reference,
+                         "error_1_125in": abs(row["value"] - small_reference) / small_reference
+                         if row["value"] != "" else "", "wall_crossings": row["wall_crossings"]})
+    _write_rows(output_root / "dam_break_study.csv", rows)
+    figure = Figure(figsize=(6, 4.5))
+    ax = figure.add_subplot()
+    large = np.array(load_scene("dam_break").reference["surge_front"])
+    for series, marker, name in ((large, "ks", "Martin & Moyce a = 2.25 in"), (small, "k^", "a = 1.125 in")):
+        inside = series[:, 0] <= 3.2
+        ax.plot(series[inside, 0], series[inside, 1], marker, label=name)
+    colours = {variant: f"C{k}" for k, variant in enumerate(DAM_STUDY_VARIANTS)}
+    for name, (times, fronts) in curves.items():
+        ax.plot(times, fronts, "-" if name.endswith("a/40") else "--", color=colours[name.split(",")[0]],
+                label=f"WCSPH {name}")
+    ax.set_xlabel("T = t sqrt(2 g / a)")
+    ax.set_ylabel("Z / a")
+    ax.legend(fontsize=7)
+    figure.tight_layout()
+    _save(figure, output_root / "dam_break_front.png")
+    return rows
+
+
 if __name__ == "__main__":
     import sys
 
     root = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("runs/liquids")
-    if "--eta-study" in sys.argv:  # only the drop's study of eta and alpha (the full set ends with it)
-        for result in eta_study(root):
+    if "--studies" in sys.argv:  # only the drop's eta/alpha and the dam break's studies (the full set ends so)
+        for result in eta_study(root) + dam_break_study(root):
             print(result)
         sys.exit(0)
     for result in run_matrix(root, TEST_CASES if "--quick" in sys.argv else VALIDATION_CASES):
@@ -408,5 +474,5 @@ if __name__ == "__main__":
                                                     "error", "pressure_clamps", "wall_crossings",
                                                     "atmosphere_escaped")))
     if "--quick" not in sys.argv:
-        for result in eta_study(root):
+        for result in eta_study(root) + dam_break_study(root):
             print(result)
