@@ -284,11 +284,11 @@ def run_matrix(output_root: Path, cases: tuple[Case, ...], methods: list[str] | 
     return rows
 
 
-def write_csv(target: Path, rows: list[dict]) -> None:
-    """The rows as CSV, written to a temporary name and renamed."""
+def write_csv(target: Path, rows: list[dict], columns: tuple[str, ...] | list[str] = CSV_COLUMNS) -> None:
+    """The rows as CSV (columns: the matrix's by default), written to a temporary name and renamed."""
     temporary = target.with_name(target.name + ".tmp")
     with open(temporary, "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=CSV_COLUMNS)
+        writer = csv.DictWriter(stream, fieldnames=columns)
         writer.writeheader()
         writer.writerows(rows)
     os.replace(temporary, target)
@@ -360,18 +360,9 @@ def eta_study(output_root: Path, spacing: float = 0.025, method: str = "wcsph", 
                          "area_ratio": elliptical_drop_area(fr) if fr is not None else "",
                          "central_pressure_over_rho": row["central_pressure_over_rho"],
                          "central_pressure_reference": row["central_pressure_reference"]})
-    _write_rows(output_root / "elliptical_drop_eta.csv", rows)
+    write_csv(output_root / "elliptical_drop_eta.csv", rows, list(rows[0]))
     _plot_eta_study(rows, output_root / "elliptical_drop_eta.png")
     return rows
-
-
-def _write_rows(target: Path, rows: list[dict]) -> None:
-    temporary = target.with_name(target.name + ".tmp")
-    with open(temporary, "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    os.replace(temporary, target)
 
 
 def _plot_eta_study(rows: list[dict], target: Path) -> None:
@@ -442,7 +433,7 @@ def dam_break_study(output_root: Path, method: str = "wcsph", threads: int = 1) 
                          "error_2_25in": row["error"], "reference_1_125in": small_reference,
                          "error_1_125in": abs(row["value"] - small_reference) / small_reference
                          if row["value"] != "" else "", "wall_crossings": row["wall_crossings"]})
-    _write_rows(output_root / "dam_break_study.csv", rows)
+    write_csv(output_root / "dam_break_study.csv", rows, list(rows[0]))
     figure = Figure(figsize=(6, 4.5))
     ax = figure.add_subplot()
     large = np.array(load_scene("dam_break").reference["surge_front"])
