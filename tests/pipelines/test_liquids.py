@@ -7,6 +7,7 @@ import csv
 import math
 import os
 
+import numpy as np
 import pytest
 
 from spsph import solver
@@ -62,11 +63,15 @@ def _best(rows, case):
 
 def test_elliptical_drop_best_method(matrix):
     best = _best(matrix[1], "elliptical_drop_vacuum")
-    # At 20 particles per radius (eta = 2) the best measured method (WCSPH) is 2.2 % off Monaghan's a(0.0076)
-    # = 0.514 (the 1 % goal needs the validation resolution); 0.04 admits it, while the summation methods'
-    # surface tension leaves SSPH/SPSPH at 6 %, ballistic motion (no pressure) gives a = 0.24 and a drop that
-    # does not deform a = 1 (50-95 % off).
-    assert best["error"] < 0.04, best
+    # At 20 particles per radius (the scene's eta 3, alpha 0.01) the best method (WCSPH) is 0.54 % off
+    # Monaghan's a(0.0076) = 0.514: the issue's 1 % goal holds already here. A smaller eta fails it (the
+    # stretched lattice: 4.4 % at eta 1.6, 40/radius), so does alpha 0.1's viscosity at 20/radius (1.1 %),
+    # and the summation methods' surface tension (SSPH, SPSPH 27-28 %).
+    assert best["method"] == "wcsph" and best["error"] < 0.01, best
+    # p_c / rho: measured 1092 against 1222 (11 % low). The weakly compressible pressure still rings
+    # acoustically (period 2 R / c0 = 1.4 ms, five periods in the run) and 20/radius resolves the centre with
+    # a few particles: 0.2 admits that, and rejects a drop without pressure (0) or SSPH's tension (-3e4).
+    assert best["central_pressure_over_rho"] == pytest.approx(best["central_pressure_reference"], rel=0.2), best
 
 
 def test_water_column_best_method(matrix):
@@ -95,3 +100,29 @@ def test_gas_disc_stays_sharp_for_the_best_method(matrix, case):
     spsph = next(r for r in rows if r["method"] == "spsph")
     assert spsph["failure"] == "none" and spsph["error"] < 0.02, spsph
     assert all(math.isfinite(r["error"]) for r in rows if r["failure"] == "none")
+
+
+def test_drop_measures_are_exact_for_monaghans_ellipse():
+    # A lattice disc strained affinely to Monaghan's a(0.0076) with his pressure field p = p_c (1 - s^2):
+    # the semi-axis, area and central-pressure measures recover the exact values to round-off (1e-12), and a
+    # drop 1 % too wide reads 1 % (the measures can fail).
+    grid = np.arange(-1.0, 1.0 + 1e-9, 0.05)
+    x, y = (g.ravel() for g in np.meshgrid(grid, grid))
+    keep = x**2 + y**2 <= 1.0
+    x, y = x[keep], y[keep]
+    ids = np.arange(x.size)
+    a, pc = liquids.elliptical_drop_reference(0.0076)
+
+    def frame(sx, sy, pressure):
+        return {"particle_id": ids, "position": np.column_stack([sx * x, sy * y, 0.0 * x]),
+                "pressure": pressure, "density": np.ones_like(x)}
+
+    exact = frame(a, 1.0 / a, pc * (1.0 - x**2 - y**2))
+    fr = liquids.Frames(frame(1.0, 1.0, 0.0 * x), exact, 0.0076, {int(i): "drop" for i in ids})
+    _, value, reference = liquids.elliptical_drop_metric(fr, {})
+    assert value == pytest.approx(reference, rel=1e-12)
+    assert liquids.elliptical_drop_area(fr) == pytest.approx(1.0, rel=1e-12)
+    measured, pressure_reference = liquids.elliptical_drop_central_pressure(fr)
+    assert measured == pytest.approx(pressure_reference, rel=1e-12)
+    wide = liquids.Frames(fr.first, frame(1.01 * a, 1.0 / a, exact["pressure"]), 0.0076, fr.region_of)
+    assert liquids.elliptical_drop_metric(wide, {})[1] / reference == pytest.approx(1.01, rel=1e-12)
