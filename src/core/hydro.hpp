@@ -205,6 +205,8 @@ class Hydro {
                      1.0 / Kernel::template support<Dim>(p_.smoothing_length[k])};
     }
     const ForceView<Dim> view{p_, volume_weight_, factors_, parameters_};
+    const bool has_pseudo_mass_rate = !p_.pseudo_mass_rate.empty();  // released where unused
+    const bool has_pseudo_density_rate = !p_.pseudo_density_rate.empty();
 #pragma omp parallel for schedule(dynamic, 64)
     for (Index i = 0; i < n; ++i) {
       const auto k = static_cast<std::size_t>(i);
@@ -235,8 +237,8 @@ class Hydro {
       });
       p_.acceleration[k] = acc.acceleration;
       p_.internal_energy_rate[k] = acc.du_dt;
-      p_.pseudo_mass_rate[k] = acc.pseudo_mass_rate;
-      p_.pseudo_density_rate[k] = acc.pseudo_density_rate;
+      if (has_pseudo_mass_rate) p_.pseudo_mass_rate[k] = acc.pseudo_mass_rate;
+      if (has_pseudo_density_rate) p_.pseudo_density_rate[k] = acc.pseudo_density_rate;
       p_.signal_velocity[k] = acc.signal_velocity;
       p_.diffusion_coefficient[k] = acc.diffusion_coefficient;
     }

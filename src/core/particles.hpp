@@ -53,11 +53,12 @@ struct ParticleSet {
   std::vector<double> diffusion_coefficient;  // max_j D_ij from the last force pass (SPSPH)
   std::vector<std::int32_t> neighbour_count;
   std::vector<std::int32_t> pressure_clamped;  // 1 where the EoS pressure was clamped this step
-  std::vector<Vec<Dim>> wall_velocity;         // wall particles: velocity seen by the viscous term
+  std::vector<Vec<Dim>> wall_velocity;         // wall particles: velocity seen by the viscous term (*)
 
   // --- time-dependent viscosity switch (viscosity_switch = cullen_dehnen; in checkpoints) -----
-  std::vector<double> viscosity_alpha;               // alpha_i, evolved each step
-  std::vector<double> previous_velocity_divergence;  // div v of the previous density pass
+  std::vector<double> viscosity_alpha;               // alpha_i, evolved each step (*)
+  std::vector<double> previous_velocity_divergence;  // div v of the previous density pass (*)
+  // (*) and the Z and y rates: empty in runs that do not use them (release_unused_fields).
 
   [[nodiscard]] Index size() const { return static_cast<Index>(position.size()); }
   [[nodiscard]] bool is_wall(std::size_t k) const { return particle_kind[k] == wall_particle; }
@@ -84,6 +85,21 @@ struct ParticleSet {
     });
   }
 
+  /// Empties the fields a run does not use, so that they cost no memory (up to 56 bytes per particle in 3D):
+  /// wall_velocity without wall particles, the Z and y rates where the method does not integrate them,
+  /// viscosity_alpha and previous_velocity_divergence without the time-dependent viscosity switch. Every
+  /// reader and writer of these fields checks that they are sized.
+  void release_unused_fields(bool uses_pseudo_mass_rate, bool uses_pseudo_density_rate,
+                             bool uses_viscosity_alpha) {
+    const auto release = [](auto& field) { std::decay_t<decltype(field)>().swap(field); };
+    bool has_walls = false;
+    for (std::size_t k = 0; k < particle_kind.size() && !has_walls; ++k) has_walls = is_wall(k);
+    if (!has_walls) release(wall_velocity);
+    if (!uses_pseudo_mass_rate) release(pseudo_mass_rate);
+    if (!uses_pseudo_density_rate) release(pseudo_density_rate);
+    if (!uses_viscosity_alpha) release(viscosity_alpha), release(previous_velocity_divergence);
+  }
+
   /// Puts particle order[k] at index k in every field (order is a permutation of 0..N-1); nothing to do
   /// when it is the identity (particles that stayed in their cells).
   void reorder(const std::vector<Index>& order) {
@@ -92,6 +108,7 @@ struct ParticleSet {
     for (std::int64_t k = 0; k < n && identity; ++k) identity = order[static_cast<std::size_t>(k)] == k;
     if (identity) return;
     for_each_field([&order, n](auto& field) {
+      if (field.empty()) return;  // a released field
       std::decay_t<decltype(field)> sorted(field.size());
 #ifdef _OPENMP  // the I/O library includes this header without OpenMP
 #pragma omp parallel for schedule(static)

@@ -706,8 +706,12 @@ void read_checkpoint(const Source& source, const Location& at, RunData<Dim>& dat
   copy_vectors<Dim>(*read_table<double>(source, at, "acceleration", vector_shape(Dim), n, true),
                     p.acceleration);
   scalars("internal_energy_rate", p.internal_energy_rate);
-  scalars("pseudo_mass_rate", p.pseudo_mass_rate);
-  scalars("pseudo_density_rate", p.pseudo_density_rate);
+  // Fields a run may have released (ParticleSet::release_unused_fields) are written only where used.
+  const auto optional_scalars = [&](const char* name, std::vector<double>& field) {
+    if (has_link(at.id, name)) scalars(name, field);
+  };
+  optional_scalars("pseudo_mass_rate", p.pseudo_mass_rate);
+  optional_scalars("pseudo_density_rate", p.pseudo_density_rate);
   scalars("density", p.density);
   scalars("pressure", p.pressure);
   scalars("sound_speed", p.sound_speed);
@@ -721,8 +725,8 @@ void read_checkpoint(const Source& source, const Location& at, RunData<Dim>& dat
   integers("neighbour_count", p.neighbour_count);
   integers("pressure_clamped", p.pressure_clamped);
   scalars("pseudo_density", p.pseudo_density);
-  scalars("viscosity_alpha", p.viscosity_alpha);
-  scalars("previous_velocity_divergence", p.previous_velocity_divergence);
+  optional_scalars("viscosity_alpha", p.viscosity_alpha);
+  optional_scalars("previous_velocity_divergence", p.previous_velocity_divergence);
   if (has_link(at.id, "wall_velocity")) {
     copy_vectors<Dim>(*read_table<double>(source, at, "wall_velocity", vector_shape(Dim), n, true),
                       p.wall_velocity);
@@ -923,8 +927,9 @@ void write_checkpoint_group(const Target& target, const Location& file, const Ru
   const ParticleSet<Dim>& p = data.particles;
   write_vectors<Dim>(target, at, "acceleration", p.acceleration, n, static_cast<std::size_t>(Dim));
   write_field(target, at, "internal_energy_rate", p.internal_energy_rate, n);
-  write_field(target, at, "pseudo_mass_rate", p.pseudo_mass_rate, n);
-  write_field(target, at, "pseudo_density_rate", p.pseudo_density_rate, n);
+  if (!p.pseudo_mass_rate.empty()) write_field(target, at, "pseudo_mass_rate", p.pseudo_mass_rate, n);
+  if (!p.pseudo_density_rate.empty())
+    write_field(target, at, "pseudo_density_rate", p.pseudo_density_rate, n);
   write_field(target, at, "density", p.density, n);
   write_field(target, at, "pressure", p.pressure, n);
   write_field(target, at, "sound_speed", p.sound_speed, n);
@@ -938,9 +943,13 @@ void write_checkpoint_group(const Target& target, const Location& file, const Ru
   write_field(target, at, "neighbour_count", p.neighbour_count, n);
   write_field(target, at, "pressure_clamped", p.pressure_clamped, n);
   write_field(target, at, "pseudo_density", p.pseudo_density, n);
-  write_field(target, at, "viscosity_alpha", p.viscosity_alpha, n);
-  write_field(target, at, "previous_velocity_divergence", p.previous_velocity_divergence, n);
-  write_vectors<Dim>(target, at, "wall_velocity", p.wall_velocity, n, static_cast<std::size_t>(Dim));
+  if (!p.viscosity_alpha.empty()) {
+    write_field(target, at, "viscosity_alpha", p.viscosity_alpha, n);
+    write_field(target, at, "previous_velocity_divergence", p.previous_velocity_divergence, n);
+  }
+  if (!p.wall_velocity.empty()) {
+    write_vectors<Dim>(target, at, "wall_velocity", p.wall_velocity, n, static_cast<std::size_t>(Dim));
+  }
 
   const RunState& state = data.state;
   write_scalar(target, at, "time", state.time);

@@ -73,14 +73,16 @@ template <int Dim>
 void finish_forces(ParticleSet<Dim>& p, const MethodParameters& parameters) {
   const Vec<Dim> g = gravity_vector<Dim>(parameters);
   const Index n = p.size();
+  const bool has_pseudo_mass_rate = !p.pseudo_mass_rate.empty();
+  const bool has_pseudo_density_rate = !p.pseudo_density_rate.empty();
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
     if (p.is_wall(k)) {
       p.acceleration[k].setZero();
       p.internal_energy_rate[k] = 0.0;
-      p.pseudo_mass_rate[k] = 0.0;
-      p.pseudo_density_rate[k] = 0.0;
+      if (has_pseudo_mass_rate) p.pseudo_mass_rate[k] = 0.0;
+      if (has_pseudo_density_rate) p.pseudo_density_rate[k] = 0.0;
     } else {
       p.acceleration[k] += g;  // dv/dt = ... + g
     }

@@ -701,6 +701,38 @@ TYPED_TEST(CheckpointRoundTrip, RestoresEveryFieldBitForBit) {
   EXPECT_EQ(read.scene_text, written.scene_text);
 }
 
+TEST(Checkpoint, LeavesOutReleasedFieldsAndRestoresThemEmptyAfterRelease) {
+  // A run without walls, Z or y rates and the time-dependent switch releases those fields; its checkpoint
+  // must not hold them, and the restarted run (which releases them again) must match bit for bit.
+  const ScratchDirectory scratch;
+  const std::string path = scratch.file("checkpoint_000002.h5");
+  RunData<2> written = full_run_data<2>();
+  std::fill(written.particles.particle_kind.begin(), written.particles.particle_kind.end(), fluid_particle);
+  written.particles.release_unused_fields(false, false, false);
+  EXPECT_TRUE(written.particles.wall_velocity.empty());
+  EXPECT_TRUE(written.particles.pseudo_mass_rate.empty());
+  EXPECT_TRUE(written.particles.viscosity_alpha.empty());
+  write_checkpoint<2>(path, written, "v1");
+  {
+    const Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    for (const char* name :
+         {"Checkpoint/wall_velocity", "Checkpoint/pseudo_mass_rate", "Checkpoint/pseudo_density_rate",
+          "Checkpoint/viscosity_alpha", "Checkpoint/previous_velocity_divergence"}) {
+      EXPECT_LE(H5Lexists(file, name, H5P_DEFAULT), 0) << name;
+    }
+    EXPECT_GT(H5Lexists(file, "Checkpoint/acceleration", H5P_DEFAULT), 0);
+  }
+  const RunConfig defaults;
+  RunData<2> read = read_run_file<2>(path, defaults);
+  read.particles.release_unused_fields(false, false, false);
+  const auto expected_bytes = field_bytes(written.particles);
+  const auto read_bytes = field_bytes(read.particles);
+  ASSERT_EQ(read_bytes.size(), field_names.size());
+  for (std::size_t k = 0; k < field_names.size(); ++k) {
+    EXPECT_TRUE(read_bytes[k] == expected_bytes[k]) << "field " << field_names[k] << " differs";
+  }
+}
+
 TEST(Checkpoint, KeepsTheFlagsOfARunFileWithoutSmoothingLengths) {
   const ScratchDirectory scratch;
   const std::string path = scratch.file("checkpoint.h5");
