@@ -125,8 +125,8 @@ class Simulation {
     if (!(data_.config.eta > 0.0)) throw InputError("parameter eta must be > 0");
     dt_min_ = data_.config.dt_min > 0.0 ? data_.config.dt_min
                                         : 1e-9 * (data_.config.end_time - data_.config.start_time);
-    data_.particles.release_unused_fields(Method::evolves_pseudo_mass, hydro_.integrated_pseudo_density(),
-                                          hydro_.parameters().time_dependent_alpha);
+    data_.particles.size_optional_fields(Method::evolves_pseudo_mass, hydro_.integrated_pseudo_density(),
+                                         hydro_.parameters().time_dependent_alpha);
   }
 
   ParticleSet<Dim>& particles() { return data_.particles; }

@@ -243,6 +243,9 @@ class Hydro {
       p_.diffusion_coefficient[k] = acc.diffusion_coefficient;
     }
     walls::finish_forces(p_, parameters_);
+    // Freed until the next pass, so that it does not add to the peak memory of the sort (24 B per
+    // particle in 3D); allocating it again costs well under 1 % of a pass.
+    std::vector<ParticleFactors>().swap(factors_);
   }
 
   [[nodiscard]] const std::vector<double>& volume_weight() const { return volume_weight_; }

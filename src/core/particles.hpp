@@ -58,7 +58,7 @@ struct ParticleSet {
   // --- time-dependent viscosity switch (viscosity_switch = cullen_dehnen; in checkpoints) -----
   std::vector<double> viscosity_alpha;               // alpha_i, evolved each step (*)
   std::vector<double> previous_velocity_divergence;  // div v of the previous density pass (*)
-  // (*) and the Z and y rates: empty in runs that do not use them (release_unused_fields).
+  // (*) and the Z and y rates: empty in runs that do not use them (size_optional_fields).
 
   [[nodiscard]] Index size() const { return static_cast<Index>(position.size()); }
   [[nodiscard]] bool is_wall(std::size_t k) const { return particle_kind[k] == wall_particle; }
@@ -85,19 +85,30 @@ struct ParticleSet {
     });
   }
 
-  /// Empties the fields a run does not use, so that they cost no memory (up to 56 bytes per particle in 3D):
-  /// wall_velocity without wall particles, the Z and y rates where the method does not integrate them,
-  /// viscosity_alpha and previous_velocity_divergence without the time-dependent viscosity switch. Every
-  /// reader and writer of these fields checks that they are sized.
-  void release_unused_fields(bool uses_pseudo_mass_rate, bool uses_pseudo_density_rate,
-                             bool uses_viscosity_alpha) {
-    const auto release = [](auto& field) { std::decay_t<decltype(field)>().swap(field); };
+  /// Sizes the optional fields a run uses (keeping their values) and empties the others, so that those
+  /// cost no memory (up to 56 bytes per particle in 3D): wall_velocity without wall particles, the Z and y
+  /// rates where the method does not integrate them, viscosity_alpha and previous_velocity_divergence
+  /// without the time-dependent viscosity switch. Every reader and writer of them checks that they are sized.
+  void size_optional_fields(bool uses_pseudo_mass_rate, bool uses_pseudo_density_rate,
+                            bool uses_viscosity_alpha) {
+    const auto n = position.size();
+    const auto size_if = [n](bool used, auto& field) {
+      using Field = std::decay_t<decltype(field)>;
+      if (!used) {
+        Field().swap(field);
+      } else if constexpr (std::is_arithmetic_v<typename Field::value_type>) {
+        field.resize(n, 0.0);
+      } else {
+        field.resize(n, Field::value_type::Zero());
+      }
+    };
     bool has_walls = false;
     for (std::size_t k = 0; k < particle_kind.size() && !has_walls; ++k) has_walls = is_wall(k);
-    if (!has_walls) release(wall_velocity);
-    if (!uses_pseudo_mass_rate) release(pseudo_mass_rate);
-    if (!uses_pseudo_density_rate) release(pseudo_density_rate);
-    if (!uses_viscosity_alpha) release(viscosity_alpha), release(previous_velocity_divergence);
+    size_if(has_walls, wall_velocity);
+    size_if(uses_pseudo_mass_rate, pseudo_mass_rate);
+    size_if(uses_pseudo_density_rate, pseudo_density_rate);
+    size_if(uses_viscosity_alpha, viscosity_alpha);
+    size_if(uses_viscosity_alpha, previous_velocity_divergence);
   }
 
   /// Puts particle order[k] at index k in every field (order is a permutation of 0..N-1); nothing to do

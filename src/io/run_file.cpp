@@ -551,6 +551,7 @@ void read_particles(const Source& source, hid_t file, const std::optional<Checkp
   const std::size_t n = coordinates->rows;
   if (n == 0) source.fail("/PartType0/Coordinates", "has no particles, expected at least one");
   particles.resize(static_cast<Index>(n));
+  particles.size_optional_fields(false, false, false);  // sized by the run (Simulation) or the checkpoint
   copy_vectors<Dim>(*coordinates, particles.position);
 
   if (const auto velocities =
@@ -706,7 +707,7 @@ void read_checkpoint(const Source& source, const Location& at, RunData<Dim>& dat
   copy_vectors<Dim>(*read_table<double>(source, at, "acceleration", vector_shape(Dim), n, true),
                     p.acceleration);
   scalars("internal_energy_rate", p.internal_energy_rate);
-  // Fields a run may have released (ParticleSet::release_unused_fields) are written only where used.
+  // Optional fields (ParticleSet::size_optional_fields) are in a checkpoint only where the run used them.
   const auto optional_scalars = [&](const char* name, std::vector<double>& field) {
     if (has_link(at.id, name)) scalars(name, field);
   };
@@ -728,6 +729,7 @@ void read_checkpoint(const Source& source, const Location& at, RunData<Dim>& dat
   optional_scalars("viscosity_alpha", p.viscosity_alpha);
   optional_scalars("previous_velocity_divergence", p.previous_velocity_divergence);
   if (has_link(at.id, "wall_velocity")) {
+    p.wall_velocity.resize(n);
     copy_vectors<Dim>(*read_table<double>(source, at, "wall_velocity", vector_shape(Dim), n, true),
                       p.wall_velocity);
   }

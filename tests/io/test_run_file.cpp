@@ -701,14 +701,14 @@ TYPED_TEST(CheckpointRoundTrip, RestoresEveryFieldBitForBit) {
   EXPECT_EQ(read.scene_text, written.scene_text);
 }
 
-TEST(Checkpoint, LeavesOutReleasedFieldsAndRestoresThemEmptyAfterRelease) {
-  // A run without walls, Z or y rates and the time-dependent switch releases those fields; its checkpoint
-  // must not hold them, and the restarted run (which releases them again) must match bit for bit.
+TEST(Checkpoint, LeavesOutUnusedOptionalFields) {
+  // A run without walls, Z or y rates and the time-dependent switch empties those fields; its checkpoint
+  // must not hold them, and reading it back must give the same fields, bit for bit (those ones empty).
   const ScratchDirectory scratch;
   const std::string path = scratch.file("checkpoint_000002.h5");
   RunData<2> written = full_run_data<2>();
   std::fill(written.particles.particle_kind.begin(), written.particles.particle_kind.end(), fluid_particle);
-  written.particles.release_unused_fields(false, false, false);
+  written.particles.size_optional_fields(false, false, false);
   EXPECT_TRUE(written.particles.wall_velocity.empty());
   EXPECT_TRUE(written.particles.pseudo_mass_rate.empty());
   EXPECT_TRUE(written.particles.viscosity_alpha.empty());
@@ -723,8 +723,7 @@ TEST(Checkpoint, LeavesOutReleasedFieldsAndRestoresThemEmptyAfterRelease) {
     EXPECT_GT(H5Lexists(file, "Checkpoint/acceleration", H5P_DEFAULT), 0);
   }
   const RunConfig defaults;
-  RunData<2> read = read_run_file<2>(path, defaults);
-  read.particles.release_unused_fields(false, false, false);
+  const RunData<2> read = read_run_file<2>(path, defaults);
   const auto expected_bytes = field_bytes(written.particles);
   const auto read_bytes = field_bytes(read.particles);
   ASSERT_EQ(read_bytes.size(), field_names.size());
