@@ -4,6 +4,10 @@
 #include <exception>
 #include <iostream>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "app/cli.hpp"
 #include "core/errors.hpp"
 
@@ -14,6 +18,13 @@ extern "C" void request_stop(int signal_number) { stop_signal.store(signal_numbe
 }  // namespace
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // Arrays of 4 MiB and more (fields of runs above ~170k particles) get their own mappings, returned on
+  // free. glibc's default threshold grows to 32 MiB after the first such free, and then the per-step
+  // temporaries (the particle sort, the force factors) fragment the heap: 399 instead of 351 bytes per
+  // particle at 1e6 particles in 3D, at the same speed (README "Benchmarks").
+  mallopt(M_MMAP_THRESHOLD, 4 << 20);
+#endif
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
   try {
