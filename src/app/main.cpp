@@ -22,8 +22,11 @@ int main(int argc, char** argv) {
   // Arrays of 4 MiB and more (fields of runs above ~170k particles) get their own mappings, returned on
   // free. glibc's default threshold grows to 32 MiB after the first such free, and then the per-step
   // temporaries (the particle sort, the force factors) fragment the heap: 399 instead of 351 bytes per
-  // particle at 1e6 particles in 3D, at the same speed (README "Benchmarks").
+  // particle at 1e6 particles in 3D, at the same speed (README "Benchmarks"). The heap itself is not
+  // trimmed below 64 MiB: trimming it after every step made small runs fault their temporaries back in
+  // (6x the page faults, 20 % slower at 16k particles).
   mallopt(M_MMAP_THRESHOLD, 4 << 20);
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
 #endif
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);

@@ -3,7 +3,7 @@
 
 A periodic unit box of ideal gas (gamma 5/3, rho = 1, P = 1) on a jittered cubic lattice with small random
 velocities, so that every pass does the work of a running test; cubic spline, eta = 1.2348, CFL 0.1.
-Each size runs twice, for S and 2S steps (end times of that many first time steps; frames only at the
+Each size runs twice, for S and 2S steps (S at least --steps, and at least --particle-steps / N) (end times of that many first time steps; frames only at the
 start and the end), and the cost per particle-step is the difference of the two wall times over S N
 particle-steps: set-up, the first passes and the output cancel. Peak memory is the largest resident set
 of the solver process (ru_maxrss, output included) divided by N.
@@ -75,20 +75,24 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--dims", default="2,3")
     parser.add_argument("--counts", default="1e4,1e5,1e6")
-    parser.add_argument("--steps", type=int, default=5)
+    parser.add_argument("--steps", type=int, default=5, help="at least this many steps S")
+    parser.add_argument("--particle-steps", type=float, default=1e7,
+                        help="and at least this many particle-steps S N, so that small runs are long enough "
+                             "to time")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--method", default="ssph")
     parser.add_argument("--solver", default=os.environ.get("SPSPH_SOLVER", str(REPO / "build" / "spsph-solver")))
     args = parser.parse_args()
 
-    print(f"{args.method}, cubic spline, eta {ETA}, {args.steps} steps, {args.threads} threads, "
-          f"median of {args.repeats}")
+    print(f"{args.method}, cubic spline, eta {ETA}, S >= {args.steps} steps and S N >= {args.particle_steps:g}, "
+          f"{args.threads} threads, median of {args.repeats}")
     print(f"{'dim':>3} {'N':>9} {'steps':>6} {'us per particle-step':>21} {'peak bytes/particle':>20}  runs [us]")
     with tempfile.TemporaryDirectory(prefix="spsph-scaling-") as scratch:
         for dimension in (int(d) for d in args.dims.split(",")):
             for count in (int(float(c)) for c in args.counts.split(",")):
                 particles, first_step = lattice_box(dimension, count)
+                step_count = max(args.steps, math.ceil(args.particle_steps / particles.count))
                 run_file = Path(scratch) / f"box_{dimension}d_{count}.h5"
                 runfile.write_run_file(run_file, particles)
                 costs, peaks, steps = [], [], 0
@@ -97,7 +101,7 @@ def main() -> int:
                     for multiple in (1, 2):
                         out = Path(scratch) / f"out_{dimension}_{count}_{repeat}_{multiple}"
                         runs.append(run_once(args.solver, run_file, out, args.method,
-                                             multiple * args.steps * first_step, args.threads))
+                                             multiple * step_count * first_step, args.threads))
                     (short, _), (long, peak) = runs
                     steps = long["steps"] - short["steps"]
                     costs.append(1e6 * (long["wall_time_s"] - short["wall_time_s"]) / (steps * particles.count))
