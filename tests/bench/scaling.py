@@ -3,9 +3,10 @@
 
 A periodic unit box of ideal gas (gamma 5/3, rho = 1, P = 1) on a jittered cubic lattice with small random
 velocities, so that every pass does the work of a running test; cubic spline, eta = 1.2348, CFL 0.1.
-Each size runs twice, for S and 2S steps (S at least --steps, and at least --particle-steps / N) (end times of that many first time steps; frames only at the
-start and the end), and the cost per particle-step is the difference of the two wall times over S N
-particle-steps: set-up, the first passes and the output cancel. Peak memory is the largest resident set
+Each size runs twice, for S and 2S steps (end times of that many first time steps; frames only at the start
+and the end; S at least --steps and at least --particle-steps / N, so that small runs are long enough to
+time), and the cost per particle-step is the difference of the two wall times over S N particle-steps:
+set-up, the first passes and the output cancel. Peak memory is the largest resident set
 of the solver process (ru_maxrss, output included) divided by N.
 
     /usr/bin/python3 tests/bench/scaling.py [--dims 2,3] [--counts 1e4,1e5,1e6] [--steps 5] [--repeats 3]
@@ -76,9 +77,7 @@ def main() -> int:
     parser.add_argument("--dims", default="2,3")
     parser.add_argument("--counts", default="1e4,1e5,1e6")
     parser.add_argument("--steps", type=int, default=5, help="at least this many steps S")
-    parser.add_argument("--particle-steps", type=float, default=1e7,
-                        help="and at least this many particle-steps S N, so that small runs are long enough "
-                             "to time")
+    parser.add_argument("--particle-steps", type=float, default=1e7, help="and at least this many S N")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--method", default="ssph")
