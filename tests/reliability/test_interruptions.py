@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import random
+import shutil
 import signal
 import subprocess
 import time
@@ -66,16 +67,12 @@ def start(arguments: list[str]) -> subprocess.Popen:
                             text=True)
 
 
-@pytest.mark.parametrize("method,kills", KILL_CHAINS)
-def test_sigkill_at_random_moments_then_restart_is_bit_identical(run_file: Path, tmp_path: Path, method: str,
-                                                                 kills: int) -> None:
-    ref = reference(run_file, method, tmp_path)
-    wall = json.loads((ref / "run.json").read_text())["wall_time_s"]
-    rng = random.Random(f"{SEED}-{method}")
-    out = tmp_path / "killed"
+def kill_chain(run_file: Path, out: Path, method: str, kills: int, wall: float, rng: random.Random) -> int:
+    """Runs to the end with up to `kills` SIGKILLs at random moments, each resumed from the last checkpoint;
+    returns how many kills landed."""
     killed = 0
     arguments = [str(run_file), "--output", str(out), "--method", method, *COMMON]
-    for attempt in range(kills + 10):
+    while True:
         process = start(arguments)
         if killed < kills:
             # A random moment: 1 to 3 checkpoints into this attempt (so that there is one to resume from),
@@ -96,8 +93,24 @@ def test_sigkill_at_random_moments_then_restart_is_bit_identical(run_file: Path,
                 continue
         _, stderr = process.communicate(timeout=300)
         assert process.returncode == 0, stderr
-        break
-    assert killed == kills, f"only {killed} of {kills} kills landed before the run ended (attempts {attempt + 1})"
+        return killed
+
+
+@pytest.mark.parametrize("method,kills", KILL_CHAINS)
+def test_sigkill_at_random_moments_then_restart_is_bit_identical(run_file: Path, tmp_path: Path, method: str,
+                                                                 kills: int) -> None:
+    ref = reference(run_file, method, tmp_path)
+    wall = json.loads((ref / "run.json").read_text())["wall_time_s"]
+    rng = random.Random(f"{SEED}-{method}")
+    out = tmp_path / "killed"
+    # A chain whose run ends before all its kills land (on a loaded machine the watcher can be descheduled
+    # for longer than this 0.3 s run lasts) proves nothing: it is started again from scratch, up to 5 times.
+    for chain in range(5):
+        shutil.rmtree(out, ignore_errors=True)
+        killed = kill_chain(run_file, out, method, kills, wall, rng)
+        if killed == kills:
+            break
+    assert killed == kills, f"only {killed} of {kills} kills landed before the run ended ({chain + 1} chains)"
     final_state_is_identical(out, ref)
 
 
