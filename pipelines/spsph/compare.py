@@ -28,6 +28,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from . import runs, solver, tables
+from .plots import save_png
 from .analysis import write_rows_csv
 from .analysis.references import ReferenceError, reference_time, score_run
 from .analysis.sod import convergence_order
@@ -364,7 +365,7 @@ def error_vs_cost_png(rows: Sequence[dict], out_png: Path, quantity: str) -> Non
     ax.set_xlabel("wall time per run (s, one core)")
     ax.set_ylabel(quantity)
     ax.grid(alpha=0.3, which="both")
-    _save(figure, out_png)
+    save_png(figure, out_png)
 
 
 def convergence_chart_png(rows: Sequence[dict], orders: dict[str, float], out_png: Path, quantity: str,
@@ -391,7 +392,7 @@ def convergence_chart_png(rows: Sequence[dict], orders: dict[str, float], out_pn
                                           else "particles per unit length") + ")")
     ax.set_ylabel(quantity)
     ax.grid(alpha=0.3, which="both")
-    _save(figure, out_png)
+    save_png(figure, out_png)
 
 
 def _empty_chart(out_png: Path, quantity: str) -> None:
@@ -399,16 +400,7 @@ def _empty_chart(out_png: Path, quantity: str) -> None:
     figure = Figure(figsize=(7.5, 5.0), layout="constrained")
     ax = figure.add_subplot()
     ax.text(0.5, 0.5, f"no run with a positive, finite {quantity}", transform=ax.transAxes, ha="center")
-    _save(figure, out_png)
-
-
-def _save(figure: Figure, out_png: Path) -> None:
-    temporary = out_png.with_name(out_png.name + ".tmp")
-    try:
-        figure.savefig(temporary, format="png", dpi=100)
-        os.replace(temporary, out_png)
-    finally:
-        temporary.unlink(missing_ok=True)
+    save_png(figure, out_png)
 
 
 def winners_text(rows: Sequence[dict]) -> list[str]:

@@ -35,7 +35,7 @@ def first_last_frame_png(run_dir: str | os.PathLike, out_png: str | os.PathLike,
         figure.colorbar(image, ax=list(axes), label="density")
     run = Path(run_dir).resolve()
     figure.suptitle(f"{run.parent.name} / {run.name}")
-    _save(figure, out_png)
+    save_png(figure, out_png)
 
 
 def figure1_png(runs: dict[str, str | os.PathLike], out_png: str | os.PathLike,
@@ -58,7 +58,7 @@ def figure1_png(runs: dict[str, str | os.PathLike], out_png: str | os.PathLike,
             ax.set_title(f"{method.upper()}, t = {entry.time:.4g}")
     if image is not None:
         figure.colorbar(image, ax=axes.ravel().tolist(), label="density", shrink=0.8)
-    _save(figure, out_png)
+    save_png(figure, out_png)
 
 
 def metrics_png(metrics: dict[str, list[dict]], out_png: str | os.PathLike) -> None:
@@ -85,7 +85,7 @@ def metrics_png(metrics: dict[str, list[dict]], out_png: str | os.PathLike) -> N
     axes[0].legend()
     for ax in axes[len(names):]:
         ax.set_visible(False)
-    _save(figure, out_png)
+    save_png(figure, out_png)
 
 
 def convergence_png(series: dict[str, tuple[Sequence[float], Sequence[float]]], out_png: str | os.PathLike,
@@ -111,7 +111,7 @@ def convergence_png(series: dict[str, tuple[Sequence[float], Sequence[float]]], 
     ax.set_ylabel(y_label)
     ax.grid(alpha=0.3, which="both")
     ax.legend()
-    _save(figure, out_png)
+    save_png(figure, out_png)
 
 
 def _density_norm(loaded: list[frames.Frame]) -> Normalize:
@@ -142,7 +142,7 @@ def _draw_frame(ax, frame: frames.Frame, time: float, norm: Normalize, exact_den
     return image
 
 
-def _save(figure: Figure, out_png: str | os.PathLike) -> None:
+def save_png(figure: Figure, out_png: str | os.PathLike) -> None:
     """Saves as PNG atomically (out.tmp, then rename)."""
     target = Path(out_png)
     temporary = target.with_name(target.name + ".tmp")

@@ -33,6 +33,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from . import compare, frames, runs, solver, tables
+from .plots import save_png
 from .analysis import write_rows_csv
 
 CONTRASTS = (1.0, 4.0, 10.0, 100.0, 1e3, 1e6)
@@ -305,7 +306,7 @@ def stability_map_png(rows: Sequence[dict], out_png: Path) -> None:
         ax.set_title(interface.replace("_", " "))
     handles = [Patch(color=OUTCOME_COLOURS[outcome], label=outcome) for outcome in outcomes]
     axes[-1].legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
-    compare._save(figure, out_png)
+    save_png(figure, out_png)
 
 
 def _short_cause(row: dict) -> str:

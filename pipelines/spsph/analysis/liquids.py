@@ -19,7 +19,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .. import frames, runfile, solver
-from ..plots import _save
+from ..plots import save_png
 from ..scene import build_particles, load_scene
 from . import references
 
@@ -383,7 +383,7 @@ def _plot_eta_study(rows: list[dict], target: Path) -> None:
     right.legend()
     figure.suptitle("Elliptical drop, WCSPH, 40 particles per radius")
     figure.tight_layout()
-    _save(figure, target)
+    save_png(figure, target)
 
 
 # Martin & Moyce's (1952, Fig. 3) smaller column, a = 1.125 in (REFERENCES.md "Dam break"): (T, Z/a). The
@@ -448,7 +448,7 @@ def dam_break_study(output_root: Path, method: str = "wcsph", threads: int = 1) 
     ax.set_ylabel("Z / a")
     ax.legend(fontsize=7)
     figure.tight_layout()
-    _save(figure, output_root / "dam_break_front.png")
+    save_png(figure, output_root / "dam_break_front.png")
     return rows
 
 
