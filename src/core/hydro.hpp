@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -122,7 +123,10 @@ class Hydro {
   /// Sorts the particle arrays by cell for memory locality (call only between steps).
   void sort_particles() {
     cells_.build(box_, p_.position, max_support() * 1.1);
-    p_.reorder(cells_.sorted_order());
+    // The force factors are not live between steps: their storage is the sort's scratch.
+    static_assert(sizeof(ParticleFactors) >= sizeof(Vec<Dim>));
+    factors_.resize(static_cast<std::size_t>(p_.size()));
+    p_.reorder(cells_.sorted_order(), std::as_writable_bytes(std::span(factors_)));
     cells_.adopt_sorted_order();
     candidate_reach_ = 0.0;  // the kept candidate lists name the old order
   }
@@ -146,7 +150,8 @@ class Hydro {
                              std::string(Method::name) + " is not positive (pseudo-mass or pressure weight)");
     }
 
-    std::vector<char> pending(static_cast<std::size_t>(n), 1);
+    std::vector<char>& pending = pending_;
+    pending.assign(static_cast<std::size_t>(n), 1);
     double cell_size = max_support() * 1.1;
     if constexpr (keeps_candidates) force_candidates_.resize(static_cast<std::size_t>(n));
     candidate_reach_ = cell_size;  // the first attempt's reach is the smallest any kept list has
@@ -243,9 +248,6 @@ class Hydro {
       p_.diffusion_coefficient[k] = acc.diffusion_coefficient;
     }
     walls::finish_forces(p_, parameters_);
-    // Freed until the next pass, so that it does not add to the peak memory of the sort (24 B per
-    // particle in 3D); allocating it again costs well under 1 % of a pass.
-    std::vector<ParticleFactors>().swap(factors_);
   }
 
   [[nodiscard]] const std::vector<double>& volume_weight() const { return volume_weight_; }
@@ -465,7 +467,8 @@ class Hydro {
   MethodParameters parameters_;
   CellList<Dim> cells_;
   std::vector<double> volume_weight_;
-  std::vector<ParticleFactors> factors_;                     // per-particle factors of the force pass
+  std::vector<char> pending_;             // particles whose h the density pass has yet to converge
+  std::vector<ParticleFactors> factors_;  // per-particle factors of the force pass; the sort's scratch
   std::vector<std::vector<std::int32_t>> force_candidates_;  // kept candidates j of each i (1D, 2D)
   double candidate_reach_ = 0.0;  // every kept list holds all j within this distance (0: none kept)
   double h_min_ = 0.0;

@@ -3,7 +3,11 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <span>
+#include <stdexcept>
 #include <type_traits>
 #include <vector>
 
@@ -111,24 +115,48 @@ struct ParticleSet {
     size_if(uses_viscosity_alpha, previous_velocity_divergence);
   }
 
+  /// Bytes of scratch that reorder needs: one of the widest field (a position or velocity vector).
+  [[nodiscard]] static std::size_t reorder_scratch_bytes(Index n) {
+    return static_cast<std::size_t>(n) * sizeof(Vec<Dim>);
+  }
+
   /// Puts particle order[k] at index k in every field (order is a permutation of 0..N-1); nothing to do
-  /// when it is the identity (particles that stayed in their cells).
-  void reorder(const std::vector<Index>& order) {
+  /// when it is the identity (particles that stayed in their cells). Each field is gathered into
+  /// `scratch` (at least reorder_scratch_bytes) and copied back, so that the sort, run every step,
+  /// allocates nothing: a fresh array per field would be a fresh mapping above glibc's mmap threshold,
+  /// faulted in page by page every step.
+  void reorder(const std::vector<Index>& order, std::span<std::byte> scratch) {
     const auto n = static_cast<std::int64_t>(order.size());
     bool identity = true;
     for (std::int64_t k = 0; k < n && identity; ++k) identity = order[static_cast<std::size_t>(k)] == k;
     if (identity) return;
-    for_each_field([&order, n](auto& field) {
+    if (scratch.size() < reorder_scratch_bytes(n)) {
+      throw std::logic_error("ParticleSet::reorder: scratch smaller than reorder_scratch_bytes");
+    }
+    for_each_field([&order, n, scratch](auto& field) {
       if (field.empty()) return;  // a released field
-      std::decay_t<decltype(field)> sorted(field.size());
+      // The field as an array of scalars, `width` per particle (a vector's components are contiguous).
+      using Elem = typename std::decay_t<decltype(field)>::value_type;
+      constexpr std::size_t width = std::is_arithmetic_v<Elem> ? 1 : static_cast<std::size_t>(Dim);
+      auto* scalars = [&field] {
+        if constexpr (std::is_arithmetic_v<Elem>) {
+          return field.data();
+        } else {
+          static_assert(sizeof(Elem) == Dim * sizeof(double));
+          return field.front().data();
+        }
+      }();
+      using Scalar = std::remove_pointer_t<decltype(scalars)>;
+      constexpr std::size_t bytes = width * sizeof(Scalar);
+      std::byte* gathered = scratch.data();
 #ifdef _OPENMP  // the I/O library includes this header without OpenMP
 #pragma omp parallel for schedule(static)
 #endif
       for (std::int64_t k = 0; k < n; ++k) {
-        sorted[static_cast<std::size_t>(k)] =
-            field[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+        std::memcpy(gathered + static_cast<std::size_t>(k) * bytes,
+                    scalars + static_cast<std::size_t>(order[static_cast<std::size_t>(k)]) * width, bytes);
       }
-      field.swap(sorted);
+      std::memcpy(scalars, gathered, field.size() * bytes);
     });
   }
 };

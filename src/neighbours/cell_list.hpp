@@ -39,20 +39,19 @@ class CellList {
     }
     build_offsets();
 
+    // Counting sort by cell, stable within a cell, with no temporaries (the cell of a particle is
+    // computed twice rather than stored): counts, then exclusive prefix sums, then each particle is put
+    // at its cell's next free slot, which leaves cell_start_[c] at the start of cell c + 1.
     const std::size_t n = positions.size();
-    std::vector<Index> cell_of(n);
     cell_start_.assign(total + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      cell_of[i] = linear_cell(cell_coordinates(positions[i]));
-      ++cell_start_[static_cast<std::size_t>(cell_of[i]) + 1];
-    }
+    for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of(positions[i]) + 1];
     for (std::size_t c = 0; c < total; ++c) cell_start_[c + 1] += cell_start_[c];
     particle_index_.resize(n);
-    std::vector<Index> fill(cell_start_.begin(), cell_start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) {
-      particle_index_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[i])]++)] =
-          static_cast<Index>(i);
+      particle_index_[static_cast<std::size_t>(cell_start_[cell_of(positions[i])]++)] = static_cast<Index>(i);
     }
+    for (std::size_t c = total; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
+    cell_start_[0] = 0;
   }
 
   /// Particle indices sorted by cell (stable within a cell).
@@ -184,6 +183,10 @@ class CellList {
       c[a] = std::clamp<Index>(x, 0, cells_per_axis_[a] - 1);
     }
     return c;
+  }
+
+  [[nodiscard]] std::size_t cell_of(const Vec<Dim>& r) const {
+    return static_cast<std::size_t>(linear_cell(cell_coordinates(r)));
   }
 
   [[nodiscard]] Index linear_cell(const std::array<Index, Dim>& c) const {

@@ -1,0 +1,1 @@
+spsph_add_gtest(test_particles test_particles.cpp)
