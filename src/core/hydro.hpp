@@ -260,15 +260,17 @@ class Hydro {
   }
 
  private:
-  /// A candidate neighbour of the density pass: index and minimum-image separation r_i - r_j, and the
-  /// kernel terms of the last h tried (number_sums writes them, density_sums reads them).
+  /// A candidate neighbour of the density pass: index, minimum-image separation r_i - r_j and its length
+  /// (taken once, not once per h tried), and the kernel terms of the last h tried (number_sums writes
+  /// them, density_sums reads them).
   struct Candidate {
     Index j;
     Vec<Dim> r_ij;
     double r2;
-    double w = 0.0;             // W(r_ij, h)
-    double dw_dh = 0.0;         // dW/dh
-    double dw_dr_over_r = 0.0;  // (dW/dr) / r, 0 for the particle itself
+    double r;            // |r_ij|
+    double w = 0.0;      // W(r_ij, h)
+    double dw_dh = 0.0;  // dW/dh
+    double dw_dr = 0.0;  // dW/dr
   };
 
   /// Whether the density pass keeps each particle's candidates for the force pass: in 1D and 2D (about 20
@@ -323,7 +325,8 @@ class Hydro {
     cells_.for_each_candidate_separation(p_.position[static_cast<std::size_t>(i)], p_.position,
                                          [&](Index j, const Vec<Dim>& r_ij) {
                                            const double r2 = r_ij.squaredNorm();
-                                           if (r2 < radius2) candidates.push_back({j, r_ij, r2});
+                                           if (r2 < radius2)
+                                             candidates.push_back({j, r_ij, r2, std::sqrt(r2)});
                                          });
   }
 
@@ -337,11 +340,10 @@ class Hydro {
     const double inverse_h = 1.0 / h;
     for (Candidate& c : candidates) {
       if (c.r2 >= support2) continue;
-      const double r = std::sqrt(c.r2);
-      const KernelValue kv = Kernel::template evaluate<Dim>(r, scale);
+      const KernelValue kv = Kernel::template evaluate<Dim>(c.r, scale);
       c.w = kv.w;
-      c.dw_dh = kv.template dw_dh_from_inverse_h<Dim>(r, inverse_h);
-      c.dw_dr_over_r = r > 0.0 ? kv.dw_dr / r : 0.0;
+      c.dw_dh = kv.template dw_dh_from_inverse_h<Dim>(c.r, inverse_h);
+      c.dw_dr = kv.dw_dr;
       s.number_density += c.w;
       s.dn_dh += c.dw_dh;
       ++s.neighbours;
@@ -360,7 +362,7 @@ class Hydro {
       const double x_j = volume_weight_[l];
       s.weighted_density += x_j * c.w;
       s.dy_dh += x_j * c.dw_dh;
-      const Vec<Dim> grad_w = c.dw_dr_over_r * c.r_ij;
+      const Vec<Dim> grad_w = (c.r > 0.0 ? c.dw_dr / c.r : 0.0) * c.r_ij;  // 0 for the particle itself
       const Vec<Dim> v_ij = v_i - p_.velocity[l];
       s.divergence_sum += x_j * v_ij.dot(grad_w);
       s.curl_sum += x_j * cross<Dim>(v_ij, grad_w);
