@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -764,6 +765,35 @@ TEST(Checkpoint, FailedWriteThrowsOutputErrorAndKeepsThePreviousFile) {
   } catch (const OutputError& error) {
     EXPECT_NE(std::string(error.what()).find(unwritable), std::string::npos) << error.what();
   }
+}
+
+// Every input of the fuzz corpus (most of them malformed files) is read as the solver reads it; whether it
+// loads or is rejected, no HDF5 file, group, dataset, attribute or type may stay open afterwards (a missed
+// close on an error path would hold the file and its memory for the rest of the process).
+TEST(RunFileErrors, NoHdf5ObjectStaysOpenAfterAnyFuzzCorpusInput) {
+  int inputs = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(SPSPH_RUN_FILE_CORPUS)) {
+    const std::string path = entry.path().string();
+    try {
+      read_in_child_process(path);  // inputs that crash libhdf5 itself become an InputError here
+      switch (read_dimension(path)) {
+        case 1:
+          read_run_file<1>(path, RunConfig());
+          break;
+        case 2:
+          read_run_file<2>(path, RunConfig());
+          break;
+        default:
+          read_run_file<3>(path, RunConfig());
+          break;
+      }
+    } catch (const InputError&) {
+      // rejected, as most of the corpus is
+    }
+    EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), 0) << entry.path().filename();
+    ++inputs;
+  }
+  EXPECT_GT(inputs, 40);  // the corpus holds 55 inputs: an empty or moved folder must not pass
 }
 
 }  // namespace
