@@ -296,11 +296,13 @@ std::string read_string(const Source& source, const Location& at, const std::str
   if (H5Tis_variable_str(type.get()) > 0) {
     H5Tset_size(memory.get(), H5T_VARIABLE);
     char* text = nullptr;
-    if (H5Aread(attribute.get(), memory.get(), static_cast<void*>(&text)) < 0) {
-      source.fail(label, "cannot be read as a string: " + hdf5_error_text());
-    }
-    std::string value = text != nullptr ? std::string(text) : std::string();
-    H5free_memory(text);
+    const herr_t status = H5Aread(attribute.get(), memory.get(), static_cast<void*>(&text));
+    // The string is the caller's to free, also when the read fails after the library allocated it (the
+    // error text is taken first: every HDF5 call, H5free_memory too, clears the error stack).
+    const std::string error = status < 0 ? hdf5_error_text() : std::string();
+    std::string value = status >= 0 && text != nullptr ? std::string(text) : std::string();
+    if (text != nullptr) H5free_memory(text);
+    if (status < 0) source.fail(label, "cannot be read as a string: " + error);
     return value;
   }
   const std::size_t size = H5Tget_size(type.get());
