@@ -150,8 +150,7 @@ class Hydro {
                              std::string(Method::name) + " is not positive (pseudo-mass or pressure weight)");
     }
 
-    std::vector<char>& pending = pending_;
-    pending.assign(static_cast<std::size_t>(n), 1);
+    pending_.assign(static_cast<std::size_t>(n), 1);
     double cell_size = max_support() * 1.1;
     if constexpr (keeps_candidates) force_candidates_.resize(static_cast<std::size_t>(n));
     candidate_reach_ = cell_size;  // the first attempt's reach is the smallest any kept list has
@@ -164,10 +163,10 @@ class Hydro {
         std::vector<Candidate> candidates;
 #pragma omp for schedule(dynamic, 64)
         for (Index i = 0; i < n; ++i) {
-          if (!pending[static_cast<std::size_t>(i)]) continue;
+          if (!pending_[static_cast<std::size_t>(i)]) continue;
           const double support_needed = density_particle(i, cell_size, candidates);
           if (support_needed == 0.0) {
-            pending[static_cast<std::size_t>(i)] = 0;
+            pending_[static_cast<std::size_t>(i)] = 0;
           } else if (support_needed < 0.0) {
 #pragma omp critical
             failed = failed < 0 ? i : std::min(failed, i);

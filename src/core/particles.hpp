@@ -122,9 +122,9 @@ struct ParticleSet {
 
   /// Puts particle order[k] at index k in every field (order is a permutation of 0..N-1); nothing to do
   /// when it is the identity (particles that stayed in their cells). Each field is gathered into
-  /// `scratch` (at least reorder_scratch_bytes) and copied back, so that the sort, run every step,
-  /// allocates nothing: a fresh array per field would be a fresh mapping above glibc's mmap threshold,
-  /// faulted in page by page every step.
+  /// `scratch` (at least reorder_scratch_bytes) and copied back, so that the sort allocates nothing: a
+  /// fresh array per field would be a fresh mapping above glibc's mmap threshold, faulted in page by page
+  /// at every sort.
   void reorder(const std::vector<Index>& order, std::span<std::byte> scratch) {
     const auto n = static_cast<std::int64_t>(order.size());
     bool identity = true;
