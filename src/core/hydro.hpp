@@ -160,7 +160,7 @@ class Hydro {
       Index failed = -1;
 #pragma omp parallel reduction(max : needed)
       {
-        std::vector<Candidate> candidates;
+        DensityScratch candidates;
 #pragma omp for schedule(dynamic, 64)
         for (Index i = 0; i < n; ++i) {
           if (!pending_[static_cast<std::size_t>(i)]) continue;
@@ -259,17 +259,13 @@ class Hydro {
   }
 
  private:
-  /// A candidate neighbour of the density pass: index, minimum-image separation r_i - r_j and its length
-  /// (taken once, not once per h tried), and the kernel terms of the last h tried (number_sums writes
-  /// them, density_sums reads them).
-  struct Candidate {
-    Index j;
-    Vec<Dim> r_ij;
-    double r2;
-    double r;            // |r_ij|
-    double w = 0.0;      // W(r_ij, h)
-    double dw_dh = 0.0;  // dW/dh
-    double dw_dr = 0.0;  // dW/dr
+  /// The candidates of the density pass and their kernel terms at the last h tried (number_sums writes
+  /// them, density_sums reads them), parallel to the candidate arrays.
+  struct DensityScratch {
+    CandidateList<Dim> list;
+    std::vector<double> w;      // W(r_ij, h)
+    std::vector<double> dw_dh;  // dW/dh
+    std::vector<double> dw_dr;  // dW/dr
   };
 
   /// Whether the density pass keeps each particle's candidates for the force pass: in 1D and 2D (about 20
@@ -292,11 +288,11 @@ class Hydro {
   }
 
   /// Keeps the candidates of particle i gathered by the density pass (1D and 2D).
-  void keep_candidates(Index i, const std::vector<Candidate>& candidates) {
+  void keep_candidates(Index i, const CandidateList<Dim>& candidates) {
     if constexpr (keeps_candidates) {
-      auto& kept = force_candidates_[static_cast<std::size_t>(i)];
-      kept.clear();
-      for (const Candidate& c : candidates) kept.push_back(static_cast<std::int32_t>(c.j));
+      const auto first = candidates.index.begin();
+      force_candidates_[static_cast<std::size_t>(i)].assign(
+          first, first + static_cast<std::ptrdiff_t>(candidates.size));
     }
   }
 
@@ -307,62 +303,87 @@ class Hydro {
     force_candidates_.resize(static_cast<std::size_t>(n));
 #pragma omp parallel
     {
-      std::vector<Candidate> candidates;
+      CandidateList<Dim> candidates;
 #pragma omp for schedule(dynamic, 64)
       for (Index i = 0; i < n; ++i) {
-        gather_candidates(i, reach, candidates);
+        cells_.gather(p_.position[static_cast<std::size_t>(i)], p_.position, reach, candidates);
         keep_candidates(i, candidates);
       }
     }
     candidate_reach_ = reach;
   }
 
-  /// Fills `candidates` with every j within `radius` of particle i (the particle itself included).
-  void gather_candidates(Index i, double radius, std::vector<Candidate>& candidates) const {
-    candidates.clear();
-    const double radius2 = radius * radius;
-    cells_.for_each_candidate_separation(p_.position[static_cast<std::size_t>(i)], p_.position,
-                                         [&](Index j, const Vec<Dim>& r_ij) {
-                                           const double r2 = r_ij.squaredNorm();
-                                           if (r2 < radius2)
-                                             candidates.push_back({j, r_ij, r2, std::sqrt(r2)});
-                                         });
+  /// Gathers the candidates of particle i within `radius` and sizes the kernel-term arrays to them.
+  void gather_candidates(Index i, double radius, DensityScratch& scratch) const {
+    cells_.gather(p_.position[static_cast<std::size_t>(i)], p_.position, radius, scratch.list);
+    if (scratch.w.size() < scratch.list.size) {
+      scratch.w.resize(scratch.list.index.size());
+      scratch.dw_dh.resize(scratch.list.index.size());
+      scratch.dw_dr.resize(scratch.list.index.size());
+    }
   }
 
   /// The number-density sums n_i and dn_i/dh at smoothing length h (all the iteration of h needs). Keeps
-  /// each candidate's kernel terms, so that density_sums at the converged h evaluates no kernel.
-  [[nodiscard]] DensityAcc<Dim> number_sums(double h, std::vector<Candidate>& candidates) const {
-    DensityAcc<Dim> s;
+  /// each candidate's kernel terms (zero beyond the support), so that density_sums at the converged h
+  /// evaluates no kernel. Branch-free over the candidates (q = 1 beyond the support gives f = f' = 0 for
+  /// every kernel), so that it vectorises; the sums are then taken in vector-lane order.
+  [[nodiscard]] DensityAcc<Dim> number_sums(double h, DensityScratch& scratch) const {
     const KernelScale scale = Kernel::template scale<Dim>(h);
     const double support = Kernel::template support<Dim>(h);
     const double support2 = support * support;
     const double inverse_h = 1.0 / h;
-    for (Candidate& c : candidates) {
-      if (c.r2 >= support2) continue;
-      const KernelValue kv = Kernel::template evaluate<Dim>(c.r, scale);
-      c.w = kv.w;
-      c.dw_dh = kv.template dw_dh_from_inverse_h<Dim>(c.r, inverse_h);
-      c.dw_dr = kv.dw_dr;
-      s.number_density += c.w;
-      s.dn_dh += c.dw_dh;
-      ++s.neighbours;
+    const double* distance2 = scratch.list.distance2.data();
+    const double* distance = scratch.list.distance.data();
+    double* w = scratch.w.data();
+    double* dw_dh = scratch.dw_dh.data();
+    double* dw_dr = scratch.dw_dr.data();
+    double number_density = 0.0;
+    double dn_dh = 0.0;
+    double neighbours = 0.0;  // a double: GCC 12 vectorises no simd reduction that mixes int and double
+    const std::size_t size = scratch.list.size;
+#pragma omp simd reduction(+ : number_density, dn_dh, neighbours)
+    for (std::size_t k = 0; k < size; ++k) {
+      // Every load before the selects, so that they become blends rather than branches.
+      const double r = distance[k];
+      const bool inside = distance2[k] < support2;
+      const double q = std::min(inside ? r * scale.inverse_support : 1.0, 1.0);
+      double f = 0.0;
+      double df = 0.0;
+      Kernel::template shape<Dim>(q, f, df);
+      const KernelValue kv{scale.norm * f, scale.norm_gradient * df};
+      const double dw_dh_k = kv.template dw_dh_from_inverse_h<Dim>(r, inverse_h);
+      w[k] = kv.w;
+      dw_dh[k] = dw_dh_k;
+      dw_dr[k] = kv.dw_dr;
+      number_density += kv.w;
+      dn_dh += dw_dh_k;
+      neighbours += inside ? 1.0 : 0.0;
     }
+    DensityAcc<Dim> s;
+    s.number_density = number_density;
+    s.dn_dh = dn_dh;
+    s.neighbours = static_cast<int>(neighbours);
     return s;
   }
 
   /// Completes the sums of number_sums(h) (same h, same candidates): y_i, dy_i/dh, div v and curl v terms.
-  void density_sums(Index i, double h, const std::vector<Candidate>& candidates, DensityAcc<Dim>& s) const {
+  /// Not vectorised: its loads of x_j and v_j would be gathers, and with them the pass ran slower here.
+  void density_sums(Index i, double h, const DensityScratch& scratch, DensityAcc<Dim>& s) const {
     const Vec<Dim> v_i = p_.velocity[static_cast<std::size_t>(i)];
     const double support = Kernel::template support<Dim>(h);
     const double support2 = support * support;
-    for (const Candidate& c : candidates) {
-      if (c.r2 >= support2) continue;
-      const auto l = static_cast<std::size_t>(c.j);
+    const CandidateList<Dim>& list = scratch.list;
+    for (std::size_t k = 0; k < list.size; ++k) {
+      if (list.distance2[k] >= support2) continue;
+      const auto l = static_cast<std::size_t>(list.index[k]);
       const double x_j = volume_weight_[l];
-      s.weighted_density += x_j * c.w;
-      s.dy_dh += x_j * c.dw_dh;
-      const Vec<Dim> grad_w = (c.r > 0.0 ? c.dw_dr / c.r : 0.0) * c.r_ij;  // 0 for the particle itself
+      Vec<Dim> r_ij;
+      for (int a = 0; a < Dim; ++a) r_ij[a] = list.separation[a][k];
+      const double r = list.distance[k];
+      const Vec<Dim> grad_w = (r > 0.0 ? scratch.dw_dr[k] / r : 0.0) * r_ij;  // 0 for the particle itself
       const Vec<Dim> v_ij = v_i - p_.velocity[l];
+      s.weighted_density += x_j * scratch.w[k];
+      s.dy_dh += x_j * scratch.dw_dh[k];
       s.divergence_sum += x_j * v_ij.dot(grad_w);
       s.curl_sum += x_j * cross<Dim>(v_ij, grad_w);
     }
@@ -372,7 +393,7 @@ class Hydro {
   /// needs when the neighbour grid is too coarse, or -1 when h left [h_min, h_max]. The candidates
   /// within the grid's reach are gathered once, so each iteration only re-evaluates the kernel for n_i,
   /// and the other sums are taken once, at the converged h.
-  double density_particle(Index i, double cell_size, std::vector<Candidate>& candidates) {
+  double density_particle(Index i, double cell_size, DensityScratch& candidates) {
     const auto k = static_cast<std::size_t>(i);
     const double target = std::pow(config_.eta, Dim);
     double h = p_.smoothing_length[k];
@@ -380,7 +401,7 @@ class Hydro {
       const double support = Kernel::template support<Dim>(h);
       if (support > cell_size) return support;
       gather_candidates(i, cell_size, candidates);
-      keep_candidates(i, candidates);
+      keep_candidates(i, candidates.list);
       DensityAcc<Dim> s = number_sums(h, candidates);
       density_sums(i, h, candidates, s);
       density_end(i, s);
@@ -389,7 +410,7 @@ class Hydro {
     double h_low = 0.0;
     double h_high = std::numeric_limits<double>::infinity();
     gather_candidates(i, cell_size, candidates);
-    keep_candidates(i, candidates);
+    keep_candidates(i, candidates.list);
     for (int iteration = 0; iteration < 100; ++iteration) {
       if (!(h >= h_min_ && h <= h_max_)) {
         p_.smoothing_length[k] = h;

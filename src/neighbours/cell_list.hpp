@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,29 @@
 #include "core/errors.hpp"
 
 namespace spsph {
+
+/// The candidate neighbours j of one particle i, as a structure of arrays so that the loops over them
+/// vectorise: index j, the components of the minimum-image separation r_i - r_j, |r_ij|^2 and |r_ij|.
+/// Entries [0, size) are valid; the arrays are longer (they only grow, so a reused list allocates rarely).
+template <int Dim>
+struct CandidateList {
+  std::vector<std::int32_t> index;
+  std::array<std::vector<double>, Dim> separation;
+  std::vector<double> distance2;
+  std::vector<double> distance;
+  std::size_t size = 0;
+
+  /// Makes room for `extra` more entries beyond size.
+  void reserve_more(std::size_t extra) {
+    const std::size_t needed = size + extra;
+    if (needed <= index.size()) return;
+    const std::size_t capacity = std::max(needed, 2 * index.size());
+    index.resize(capacity);
+    for (auto& component : separation) component.resize(capacity);
+    distance2.resize(capacity);
+    distance.resize(capacity);
+  }
+};
 
 template <int Dim>
 class CellList {
@@ -92,6 +116,48 @@ class CellList {
         }
       });
     }
+  }
+
+  /// Fills `candidates` with every j within `radius` of r_i (minimum image; r_i's own particle included),
+  /// in the order the cells are walked.
+  void gather(const Vec<Dim>& r_i, const std::vector<Vec<Dim>>& positions, double radius,
+              CandidateList<Dim>& candidates) const {
+    static_assert(sizeof(Vec<Dim>) == Dim * sizeof(double));
+    candidates.size = 0;
+    const double radius2 = radius * radius;
+    const double* position = positions.data()->data();  // Dim packed doubles per particle
+    for_each_candidate_range(r_i, [&](Index begin, Index end, const Vec<Dim>& image_shift) {
+      candidates.reserve_more(static_cast<std::size_t>(end - begin));
+      const Index* particle = particle_index_.data();
+      std::int32_t* index = candidates.index.data();
+      std::array<double*, Dim> separation;
+      for (int a = 0; a < Dim; ++a) separation[a] = candidates.separation[a].data();
+      double* distance2 = candidates.distance2.data();
+      std::size_t m = candidates.size;
+      for (Index k = begin; k < end; ++k) {
+        const Index j = particle[k];
+        std::array<double, Dim> r_ij;
+        if (shifts_are_images_) {
+          for (int a = 0; a < Dim; ++a) r_ij[a] = (r_i[a] - position[Dim * j + a]) + image_shift[a];
+        } else {
+          const Vec<Dim> d = box_.separation(r_i, positions[static_cast<std::size_t>(j)]);
+          for (int a = 0; a < Dim; ++a) r_ij[a] = d[a];
+        }
+        double r2 = 0.0;
+        for (int a = 0; a < Dim; ++a) r2 += r_ij[a] * r_ij[a];
+        if (r2 < radius2) {
+          index[m] = static_cast<std::int32_t>(j);
+          for (int a = 0; a < Dim; ++a) separation[a][m] = r_ij[a];
+          distance2[m] = r2;
+          ++m;
+        }
+      }
+      candidates.size = m;
+    });
+    const double* distance2 = candidates.distance2.data();
+    double* distance = candidates.distance.data();
+#pragma omp simd
+    for (std::size_t k = 0; k < candidates.size; ++k) distance[k] = std::sqrt(distance2[k]);
   }
 
  private:

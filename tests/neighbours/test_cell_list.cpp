@@ -26,6 +26,32 @@ void expect_cell_list_equals_brute_force(const std::vector<Vec<Dim>>& positions,
   }
 }
 
+/// gather() finds the brute-force set, each j once, with r_ij the minimum-image separation and |r_ij|.
+template <int Dim>
+void expect_gather_equals_brute_force(const std::vector<Vec<Dim>>& positions, const Box<Dim>& box,
+                                      double radius) {
+  CellList<Dim> cells;
+  cells.build(box, positions, radius);
+  CandidateList<Dim> candidates;  // reused, as the density pass reuses it: stale entries must not leak
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    cells.gather(positions[i], positions, radius, candidates);
+    std::vector<Index> found;
+    for (std::size_t k = 0; k < candidates.size; ++k) {
+      const Index j = candidates.index[k];
+      found.push_back(j);
+      const Vec<Dim> expected = box.separation(positions[i], positions[static_cast<std::size_t>(j)]);
+      // The same arithmetic as Box::separation ((r_i - r_j) -+ L), so the same bits.
+      for (int a = 0; a < Dim; ++a) ASSERT_EQ(candidates.separation[a][k], expected[a]) << i << " " << j;
+      // |r_ij|^2 within 4 ulps: the compiler may contract the sum of squares into fused multiply-adds.
+      ASSERT_DOUBLE_EQ(candidates.distance2[k], expected.squaredNorm());
+      ASSERT_EQ(candidates.distance[k], std::sqrt(candidates.distance2[k]));
+    }
+    std::sort(found.begin(), found.end());
+    ASSERT_EQ(found, brute_force_neighbours(box, positions, static_cast<Index>(i), radius))
+        << "particle " << i;
+  }
+}
+
 template <int Dim>
 std::vector<Vec<Dim>> random_positions(const Box<Dim>& box, int n, unsigned seed) {
   std::mt19937_64 rng(seed);
@@ -75,6 +101,17 @@ TYPED_TEST(CellListTest, RandomSetsPeriodicAndOpen) {
     const auto box = make_box<D>(periodic);
     const auto positions = random_positions(box, n, 7u + D);
     for (double radius : {0.07, 0.21, 0.45}) expect_cell_list_equals_brute_force(positions, box, radius);
+  }
+}
+
+TYPED_TEST(CellListTest, GatherFindsTheBruteForceSetWithItsSeparations) {
+  constexpr int D = TypeParam::value;
+  const int n = D == 1 ? 300 : (D == 2 ? 600 : 800);
+  for (bool periodic : {true, false}) {
+    const auto box = make_box<D>(periodic);
+    const auto positions = random_positions(box, n, 11u + D);
+    // 0.45: fewer than five cells along a periodic axis, where the image is chosen per pair.
+    for (double radius : {0.07, 0.21, 0.45}) expect_gather_equals_brute_force(positions, box, radius);
   }
 }
 
