@@ -11,18 +11,6 @@ from .view import PARAVIEW_DIR, run_paraview, written_files
 VIEW_KINDS = ("interfaces", "free_surfaces", "diagnostics")
 
 
-def views_for_scene(material_ids: Iterable[int], atmosphere_ids: Iterable[int] = (), dimension: int = 2) -> list[str]:
-    """The views a scene needs (as paraview/make_state.py chooses without --views): free_surfaces when it has an
-    atmosphere, interfaces when two or more other materials meet, diagnostics always; 1D runs: diagnostics."""
-    atmosphere = set(atmosphere_ids)
-    views = []
-    if dimension >= 2 and len(set(material_ids) - atmosphere) >= 2:
-        views.append("interfaces")
-    if dimension >= 2 and atmosphere:
-        views.append("free_surfaces")
-    return views + ["diagnostics"]
-
-
 def write_states(run_dir: Path, views: Sequence[str] | None = None, atmosphere_ids: Iterable[int] = (),
                  interface_material: int | None = None, xvfb: bool = True, timeout_s: float = 300.0) -> list[Path]:
     """Build one layout per view kind for the run in run_dir and save <run_dir>/inspect.pvsm and inspect.py.

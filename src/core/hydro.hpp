@@ -325,8 +325,9 @@ class Hydro {
 
   /// The number-density sums n_i and dn_i/dh at smoothing length h (all the iteration of h needs). Keeps
   /// each candidate's kernel terms (zero beyond the support), so that density_sums at the converged h
-  /// evaluates no kernel. Branch-free over the candidates (q = 1 beyond the support gives f = f' = 0 for
-  /// every kernel), so that it vectorises; the sums are then taken in vector-lane order.
+  /// evaluates no kernel. The kernel terms come from a branch-free loop that vectorises (q = 1 beyond the
+  /// support gives f = f' = 0 for every kernel); the sums are then taken in candidate order, where the zeros
+  /// add nothing, so they equal a sum over the neighbours alone.
   [[nodiscard]] DensityAcc<Dim> number_sums(double h, DensityScratch& scratch) const {
     const KernelScale scale = Kernel::template scale<Dim>(h);
     const double support = Kernel::template support<Dim>(h);
@@ -337,32 +338,29 @@ class Hydro {
     double* w = scratch.w.data();
     double* dw_dh = scratch.dw_dh.data();
     double* dw_dr = scratch.dw_dr.data();
-    double number_density = 0.0;
-    double dn_dh = 0.0;
-    double neighbours = 0.0;  // a double: GCC 12 vectorises no simd reduction that mixes int and double
     const std::size_t size = scratch.list.size;
-#pragma omp simd reduction(+ : number_density, dn_dh, neighbours)
+    // Plain locals and every value computed before the selects, so that they become blends, not branches.
+    const double inverse_support = scale.inverse_support;
+    const double norm = scale.norm;
+    const double norm_gradient = scale.norm_gradient;
+#pragma omp simd
     for (std::size_t k = 0; k < size; ++k) {
-      // Every load before the selects, so that they become blends rather than branches.
       const double r = distance[k];
-      const bool inside = distance2[k] < support2;
-      const double q = std::min(inside ? r * scale.inverse_support : 1.0, 1.0);
-      double f = 0.0;
-      double df = 0.0;
-      Kernel::template shape<Dim>(q, f, df);
-      const KernelValue kv{scale.norm * f, scale.norm_gradient * df};
-      const double dw_dh_k = kv.template dw_dh_from_inverse_h<Dim>(r, inverse_h);
+      const double q_of_r = r * inverse_support;
+      const double q_below_1 = q_of_r < 1.0 ? q_of_r : 1.0;
+      const double q = distance2[k] < support2 ? q_below_1 : 1.0;
+      const KernelShape shape = Kernel::template shape_at<Dim>(q);
+      const KernelValue kv{norm * shape.f, norm_gradient * shape.df};
       w[k] = kv.w;
-      dw_dh[k] = dw_dh_k;
+      dw_dh[k] = kv.template dw_dh_from_inverse_h<Dim>(r, inverse_h);
       dw_dr[k] = kv.dw_dr;
-      number_density += kv.w;
-      dn_dh += dw_dh_k;
-      neighbours += inside ? 1.0 : 0.0;
     }
     DensityAcc<Dim> s;
-    s.number_density = number_density;
-    s.dn_dh = dn_dh;
-    s.neighbours = static_cast<int>(neighbours);
+    for (std::size_t k = 0; k < size; ++k) {
+      s.number_density += w[k];
+      s.dn_dh += dw_dh[k];
+      s.neighbours += distance2[k] < support2 ? 1 : 0;
+    }
     return s;
   }
 

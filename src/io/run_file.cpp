@@ -17,6 +17,7 @@
 #include <limits>
 #include <numeric>
 #include <optional>
+#include <stdexcept>
 #include <string_view>
 #include <type_traits>
 #include <utility>
@@ -1035,6 +1036,26 @@ RunData<Dim> read_run_file(const std::string& path, const RunConfig& defaults) {
   return data;
 }
 
+void read_at_its_dimension(const std::string& path) {
+  const auto check = [&](const auto& data) {
+    const auto& p = data.particles;
+    if (p.position.size() != p.mass.size() || p.velocity.size() != p.mass.size()) {
+      throw std::logic_error(path + ": the reader returned fields of different lengths");
+    }
+  };
+  switch (read_dimension(path)) {
+    case 1:
+      check(read_run_file<1>(path, RunConfig()));
+      break;
+    case 2:
+      check(read_run_file<2>(path, RunConfig()));
+      break;
+    default:
+      check(read_run_file<3>(path, RunConfig()));
+      break;
+  }
+}
+
 void read_in_child_process(const std::string& path) {
   std::fflush(nullptr);
   const pid_t child = fork();
@@ -1047,10 +1068,7 @@ void read_in_child_process(const std::string& path) {
     }
     int code = 0;
     try {
-      const int dimension = read_dimension(path);
-      if (dimension == 1) read_run_file<1>(path, RunConfig());
-      if (dimension == 2) read_run_file<2>(path, RunConfig());
-      if (dimension == 3) read_run_file<3>(path, RunConfig());
+      read_at_its_dimension(path);
     } catch (const InputError&) {
       code = 2;
     } catch (...) {

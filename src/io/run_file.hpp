@@ -42,6 +42,10 @@ int read_dimension(const std::string& path);
 template <int Dim>
 RunData<Dim> read_run_file(const std::string& path, const RunConfig& defaults);
 
+/// Reads the file at the dimension its header names (read_dimension) and discards the result: a check that it
+/// loads. Throws InputError as read_run_file does, std::logic_error if the fields read have unequal lengths.
+void read_at_its_dimension(const std::string& path);
+
 /// Reads the file once in a child process first: libhdf5 has no defence against some malformed files and
 /// crashes (tests/fuzz found such files), so a crash there becomes an InputError naming the file instead of
 /// killing the solver. Returns when the child read it, or failed with an error the caller's own read reports.

@@ -1,4 +1,4 @@
-// Fuzz target: the run-file reader (io::read_dimension, io::read_run_file) on arbitrary bytes.
+// Fuzz target: the run-file reader (io::read_at_its_dimension) on arbitrary bytes.
 // The bytes are written to a temporary file and opened as a run file, as the solver does. An InputError is
 // the expected answer to a bad file; anything else (a crash, a sanitizer report, another exception) is a bug.
 // libhdf5 itself crashes on some malformed files (corpus/run_file/crash_hdf5_*): like the solver, the target
@@ -22,13 +22,6 @@ std::string temporary_path() {
       .string();
 }
 
-template <int Dim>
-void read_as(const std::string& path) {
-  const auto data = spsph::io::read_run_file<Dim>(path, spsph::RunConfig());
-  // Touch what the solver reads first, so that a reader returning inconsistent sizes shows up here.
-  if (data.particles.position.size() != data.particles.mass.size()) std::abort();
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t size) {
@@ -39,17 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t siz
   std::fclose(file);
   try {
     spsph::io::read_in_child_process(path);
-    switch (spsph::io::read_dimension(path)) {
-      case 1:
-        read_as<1>(path);
-        break;
-      case 2:
-        read_as<2>(path);
-        break;
-      default:
-        read_as<3>(path);
-        break;
-    }
+    spsph::io::read_at_its_dimension(path);  // a std::logic_error (fields of unequal length) is a bug
   } catch (const spsph::InputError&) {
     // a bad run file, reported as the solver reports it
   }

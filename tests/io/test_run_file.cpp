@@ -776,17 +776,7 @@ TEST(RunFileErrors, NoHdf5ObjectStaysOpenAfterAnyFuzzCorpusInput) {
     const std::string path = entry.path().string();
     try {
       read_in_child_process(path);  // inputs that crash libhdf5 itself become an InputError here
-      switch (read_dimension(path)) {
-        case 1:
-          read_run_file<1>(path, RunConfig());
-          break;
-        case 2:
-          read_run_file<2>(path, RunConfig());
-          break;
-        default:
-          read_run_file<3>(path, RunConfig());
-          break;
-      }
+      read_at_its_dimension(path);
     } catch (const InputError&) {
       // rejected, as most of the corpus is
     }

@@ -27,6 +27,13 @@ def methods() -> list[str]:
     return solver.list_methods() if solver.SOLVER_ENVIRONMENT in os.environ else []
 
 
+def test_scene_loader_knows_exactly_the_solvers_methods():
+    # The loader validates [method] name without running the solver, so it keeps its own list; the solver's
+    # registry (src/methods/registry.hpp) is the source, and this keeps the two equal.
+    from spsph.scene import loader
+    assert sorted(loader.METHODS) == sorted(solver.list_methods())
+
+
 @pytest.mark.parametrize("method", methods())
 def test_hydrostatic_square_n16(tmp_path, method):
     status = cli.main(["run", "hydrostatic_square", "--n", "16", "--end-time", "0.05", "--method", method,
