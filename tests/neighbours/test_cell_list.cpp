@@ -100,18 +100,11 @@ TYPED_TEST(CellListTest, RandomSetsPeriodicAndOpen) {
   for (bool periodic : {true, false}) {
     const auto box = make_box<D>(periodic);
     const auto positions = random_positions(box, n, 7u + D);
-    for (double radius : {0.07, 0.21, 0.45}) expect_cell_list_equals_brute_force(positions, box, radius);
-  }
-}
-
-TYPED_TEST(CellListTest, GatherFindsTheBruteForceSetWithItsSeparations) {
-  constexpr int D = TypeParam::value;
-  const int n = D == 1 ? 300 : (D == 2 ? 600 : 800);
-  for (bool periodic : {true, false}) {
-    const auto box = make_box<D>(periodic);
-    const auto positions = random_positions(box, n, 11u + D);
-    // 0.45: fewer than five cells along a periodic axis, where the image is chosen per pair.
-    for (double radius : {0.07, 0.21, 0.45}) expect_gather_equals_brute_force(positions, box, radius);
+    // 0.45: fewer than five cells along a periodic axis, where gather() chooses the image per pair.
+    for (double radius : {0.07, 0.21, 0.45}) {
+      expect_cell_list_equals_brute_force(positions, box, radius);
+      expect_gather_equals_brute_force(positions, box, radius);
+    }
   }
 }
 
