@@ -339,7 +339,8 @@ class Hydro {
     double* dw_dh = scratch.dw_dh.data();
     double* dw_dr = scratch.dw_dr.data();
     const std::size_t size = scratch.list.size;
-    // Plain locals and every value computed before the selects, so that they become blends, not branches.
+    // Every value computed before the selects, so that they become blends (vectorisable only with
+    // -fno-trapping-math: CMakeLists.txt).
     const double inverse_support = scale.inverse_support;
     const double norm = scale.norm;
     const double norm_gradient = scale.norm_gradient;
@@ -349,8 +350,10 @@ class Hydro {
       const double q_of_r = r * inverse_support;
       const double q_below_1 = q_of_r < 1.0 ? q_of_r : 1.0;
       const double q = distance2[k] < support2 ? q_below_1 : 1.0;
-      const KernelShape shape = Kernel::template shape_at<Dim>(q);
-      const KernelValue kv{norm * shape.f, norm_gradient * shape.df};
+      double f = 0.0;
+      double df = 0.0;
+      Kernel::template shape<Dim>(q, f, df);
+      const KernelValue kv{norm * f, norm_gradient * df};
       w[k] = kv.w;
       dw_dh[k] = kv.template dw_dh_from_inverse_h<Dim>(r, inverse_h);
       dw_dr[k] = kv.dw_dr;
@@ -365,7 +368,8 @@ class Hydro {
   }
 
   /// Completes the sums of number_sums(h) (same h, same candidates): y_i, dy_i/dh, div v and curl v terms.
-  /// Not vectorised: its loads of x_j and v_j would be gathers, and with them the pass ran slower here.
+  /// Scalar: vectorised, its loads of x_j and v_j would be gathers (not measured since -fno-trapping-math
+  /// made vectorisation possible at all).
   void density_sums(Index i, double h, const DensityScratch& scratch, DensityAcc<Dim>& s) const {
     const Vec<Dim> v_i = p_.velocity[static_cast<std::size_t>(i)];
     const double support = Kernel::template support<Dim>(h);

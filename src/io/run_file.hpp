@@ -1,6 +1,7 @@
 // HDF5 run files and checkpoints (SWIFT/Gadget layout plus our additions; README "Run file").
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -47,9 +48,16 @@ RunData<Dim> read_run_file(const std::string& path, const RunConfig& defaults);
 void read_at_its_dimension(const std::string& path);
 
 /// Reads the file once in a child process first: libhdf5 has no defence against some malformed files and
-/// crashes (tests/fuzz found such files), so a crash there becomes an InputError naming the file instead of
-/// killing the solver. Returns when the child read it, or failed with an error the caller's own read reports.
+/// crashes or loops forever on them (tests/fuzz found such files), so a crash there, or a read that does not
+/// finish within the time limit (then killed), becomes an InputError naming the file instead of killing or
+/// hanging the solver. Returns when the child read it, or failed with an error the caller's own read reports.
+void read_in_child_process(const std::string& path, std::chrono::milliseconds time_limit);
+
+/// The same with child_read_time_limit(path).
 void read_in_child_process(const std::string& path);
+
+/// 60 s plus 20 s per GiB of the file (a read at 50 MB/s or faster finishes in time).
+std::chrono::seconds child_read_time_limit(const std::string& path);
 
 /// Writes a restartable checkpoint atomically (temporary file, then rename).
 template <int Dim>

@@ -35,12 +35,6 @@ struct KernelScale {
   double norm_gradient = 0.0;    // C_D / H^(D+1)
 };
 
-/// The shape function f(q) and its derivative f'(q) at one q.
-struct KernelShape {
-  double f = 0.0;
-  double df = 0.0;
-};
-
 /// CRTP base: evaluation from f(q), f'(q), C_D and gamma_K of the concrete kernel.
 template <class Derived>
 struct KernelBase {
@@ -80,15 +74,6 @@ struct KernelBase {
   template <int Dim>
   [[nodiscard]] static double value(double r, double h) {
     return evaluate<Dim>(r, h).w;
-  }
-
-  /// f(q) and f'(q) as a value: a vectorised (omp simd) loop cannot take the address of a per-lane variable,
-  /// as the concrete kernels' shape(q, f, df) would.
-  template <int Dim>
-  [[nodiscard]] static KernelShape shape_at(double q) {
-    KernelShape s;
-    Derived::template shape<Dim>(q, s.f, s.df);
-    return s;
   }
 
   /// W(0, h), the self contribution.

@@ -6,6 +6,7 @@
 // InputError; the read that follows runs in this process, where coverage and the sanitizers see our code.
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -31,7 +32,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t siz
   if (size > 0 && std::fwrite(bytes, 1, size, file) != size) std::abort();
   std::fclose(file);
   try {
-    spsph::io::read_in_child_process(path);
+    // A read that libhdf5 never finishes is killed at 10 s, inside libFuzzer's -timeout of 30 s.
+    spsph::io::read_in_child_process(path, std::chrono::seconds(10));
     spsph::io::read_at_its_dimension(path);  // a std::logic_error (fields of unequal length) is a bug
   } catch (const spsph::InputError&) {
     // a bad run file, reported as the solver reports it

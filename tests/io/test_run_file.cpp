@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -784,6 +785,24 @@ TEST(RunFileErrors, NoHdf5ObjectStaysOpenAfterAnyFuzzCorpusInput) {
     ++inputs;
   }
   EXPECT_GT(inputs, 40);  // the corpus holds 55 inputs: an empty or moved folder must not pass
+}
+
+// libhdf5 loops forever reading a variable-length string attribute of this fuzzer-made file (in H5HG_read
+// under H5Aread). The child's read is killed at its time limit and the file is reported, not hung on.
+TEST(RunFileErrors, AReadThatNeverFinishesIsKilledAtItsTimeLimitAndReported) {
+  const std::string path = SPSPH_RUN_FILE_HANG;
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    read_in_child_process(path, std::chrono::milliseconds(2000));
+    FAIL() << "expected an InputError: the read does not finish";
+  } catch (const InputError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    EXPECT_NE(message.find("did not finish reading this file within 2 s"), std::string::npos) << message;
+  }
+  // Not a speed test: a limit of 2 s must not wait for the read (which never ends); 30 s allows for a
+  // loaded machine.
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(30));
 }
 
 }  // namespace
