@@ -27,18 +27,21 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 add_library(spsph_warnings INTERFACE)
 target_compile_options(spsph_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        $<$<BOOL:${SPSPH_WERROR}>:-Werror>)
-# -march=native makes the pair loops 1.3-1.5x faster here (README "Benchmarks"); results then differ from a
-# portable build by round-off (fused multiply-adds). AVX-512 is left out: it measured no faster here, and
-# valgrind cannot run it. -fno-math-errno lets sqrt compile to one instruction. -fno-trapping-math lets GCC
-# turn a floating-point select into a blend (without it GCC vectorises no loop that compares doubles); it
-# changes which floating-point exception flags may be raised, not any result (nothing here traps on them).
+# -march=native makes the pair loops 1.3-1.5x faster here (README "Benchmarks"). AVX-512 is left out: it
+# measured no faster here, and valgrind cannot run it. -ffp-contract=off: no multiply-add is fused, so a
+# vectorised loop rounds as its scalar remainder does (with fusing, the kernel terms of a pair differed in
+# the last bit with its place in a candidate list, and kept lists could not give the sums of lists built
+# afresh: tests/core/test_hydro.cpp); it cost 2 % of a step here. -fno-math-errno lets sqrt compile to one
+# instruction. -fno-trapping-math lets GCC turn a floating-point select into a blend (without it GCC
+# vectorises no loop that compares doubles); it changes which floating-point exception flags may be
+# raised, not any result (nothing here traps on them).
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-march=native SPSPH_HAS_MARCH_NATIVE)
 check_cxx_compiler_flag(-mno-avx512f SPSPH_HAS_MNO_AVX512F)
 if(SPSPH_NATIVE AND SPSPH_HAS_MARCH_NATIVE)
   add_compile_options(-march=native $<$<BOOL:${SPSPH_HAS_MNO_AVX512F}>:-mno-avx512f>)
 endif()
-add_compile_options(-fno-math-errno -fno-trapping-math)
+add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math)
 if(SPSPH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

@@ -183,8 +183,6 @@ class Simulation {
   double advance(double dt) {
     std::string problem;
     try {
-      // Sorted by cell every sort_interval_steps steps (a particle moves less than h / 10 per step), and
-      // on the step number, so that a restart sorts where the uninterrupted run did.
       if (data_.state.step % sort_interval_steps == 0) hydro_.sort_particles();
       integrator_.step(data_.particles, data_.box, dt);
       problem = find_instability(data_.particles, data_.box, hydro_.h_min(), hydro_.h_max(),
@@ -441,8 +439,6 @@ class Simulation {
     std::fprintf(stderr, "\rstep %lld  t = %.5g  dt = %.3g  %5.1f %%  ETA %.0f s   ",
                  static_cast<long long>(data_.state.step), data_.state.time, dt, 100.0 * fraction, eta);
   }
-
-  static constexpr std::int64_t sort_interval_steps = 16;
 
   io::RunData<Dim> data_;
   RunOptions options_;

@@ -1,8 +1,9 @@
 // The generic driver of the SPH passes, templated on method, dimension and kernel: the density pass
 // (smoothing length by Newton-Raphson with bisection fallback, then the method's end step) and the force
 // pass (the method's pair function over all neighbours). Loops gather over j for each i, so they are
-// race-free and deterministic for any thread count. In 1D and 2D the density pass keeps each particle's
-// candidates (every j within the grid's reach) for the force pass, which then walks no cells.
+// race-free and deterministic for any thread count. In 1D and 2D each particle keeps a list of its
+// candidates (every j within a reach with a skin, ascending j) that both passes walk, over steps, until a
+// particle has moved far enough to leave it incomplete or the particles are re-sorted (Verlet lists).
 #pragma once
 
 #include <omp.h>
@@ -63,6 +64,22 @@ inline MethodParameters method_parameters(const RunConfig& c) {
   }
   m.no_slip_walls = c.wall_slip == "no_slip";
   return m;
+}
+
+/// Particles are sorted by cell every this many steps (between steps; a particle moves less than h / 10 per
+/// step), on the step number, so that a restart sorts where the uninterrupted run did.
+inline constexpr std::int64_t sort_interval_steps = 16;
+
+/// Insertion sort: linear in the length for input already in order. The cells walked in order give lists of
+/// particles sorted by cell in ascending order, but for the rows wrapped around a periodic side and the
+/// particles that changed cells since the sort.
+inline void sort_nearly_sorted(std::vector<std::int32_t>& values) {
+  for (std::size_t k = 1; k < values.size(); ++k) {
+    const std::int32_t value = values[k];
+    std::size_t m = k;
+    for (; m > 0 && values[m - 1] > value; --m) values[m] = values[m - 1];
+    values[m] = value;
+  }
 }
 
 /// 2D: scalar z-component of a x b; 3D: the vector; 1D: zero.
@@ -128,7 +145,7 @@ class Hydro {
     factors_.resize(static_cast<std::size_t>(p_.size()));
     p_.reorder(cells_.sorted_order(), std::as_writable_bytes(std::span(factors_)));
     cells_.adopt_sorted_order();
-    candidate_reach_ = 0.0;  // the kept candidate lists name the old order
+    list_reach_ = 0.0;  // the candidate lists name the old order
   }
 
   /// Density pass: h_i from n_i h_i^D = eta^D (Newton-Raphson, steps clipped to [h/2, 2h], bisection
@@ -151,11 +168,19 @@ class Hydro {
     }
 
     pending_.assign(static_cast<std::size_t>(n), 1);
-    double cell_size = max_support() * 1.1;
-    if constexpr (keeps_candidates) force_candidates_.resize(static_cast<std::size_t>(n));
-    candidate_reach_ = cell_size;  // the first attempt's reach is the smallest any kept list has
+    // Every j within `reach` of every i is a candidate: from the cells (3D), or from the lists, kept while
+    // they still cover the largest support (1D, 2D).
+    double reach = max_support() * list_skin;
+    if constexpr (keeps_candidates) {
+      const double covered = covered_reach();
+      if (covered < max_support()) {
+        build_candidate_lists(reach);
+      } else {
+        reach = covered;
+      }
+    }
     for (int attempt = 0; attempt < 8; ++attempt) {
-      cells_.build(box_, p_.position, cell_size);
+      if constexpr (!keeps_candidates) cells_.build(box_, p_.position, reach);
       double needed = 0.0;
       Index failed = -1;
 #pragma omp parallel reduction(max : needed)
@@ -164,7 +189,7 @@ class Hydro {
 #pragma omp for schedule(dynamic, 64)
         for (Index i = 0; i < n; ++i) {
           if (!pending_[static_cast<std::size_t>(i)]) continue;
-          const double support_needed = density_particle(i, cell_size, candidates);
+          const double support_needed = density_particle(i, reach, candidates);
           if (support_needed == 0.0) {
             pending_[static_cast<std::size_t>(i)] = 0;
           } else if (support_needed < 0.0) {
@@ -183,10 +208,12 @@ class Hydro {
         throw InstabilityError(msg.str());
       }
       if (needed == 0.0) {
-        walls::extrapolate_wall_states<Dim, Kernel>(p_, box_, cells_, eos_, parameters_);
+        const auto for_each_candidate = [this](Index w, const auto& f) { for_each_candidate_index(w, f); };
+        walls::extrapolate_wall_states<Dim, Kernel>(p_, box_, for_each_candidate, eos_, parameters_);
         return;
       }
-      cell_size = needed * 1.1;
+      reach = needed * list_skin;
+      if constexpr (keeps_candidates) build_candidate_lists(reach);
     }
     throw InstabilityError("smoothing length iteration did not converge within 8 neighbour-grid rebuilds");
   }
@@ -196,9 +223,9 @@ class Hydro {
     const Index n = p_.size();
     const double support = max_support();
     if constexpr (keeps_candidates) {
-      if (support > candidate_reach_) regather_candidates(support * 1.1);
+      if (support > covered_reach()) build_candidate_lists(support * list_skin);
     } else if (support > cells_.cell_size()) {
-      cells_.build(box_, p_.position, support * 1.1);
+      cells_.build(box_, p_.position, support * list_skin);
     }
     factors_.resize(static_cast<std::size_t>(n));
 #pragma omp parallel for schedule(static)
@@ -250,7 +277,8 @@ class Hydro {
   }
 
   [[nodiscard]] const std::vector<double>& volume_weight() const { return volume_weight_; }
-  [[nodiscard]] const CellList<Dim>& cells() const { return cells_; }
+  /// How many times the candidate lists were built (1D, 2D; always 0 in 3D).
+  [[nodiscard]] std::int64_t candidate_list_builds() const { return candidate_list_builds_; }
 
   [[nodiscard]] double max_support() const {
     double h = 0.0;
@@ -268,18 +296,22 @@ class Hydro {
     std::vector<double> dw_dr;  // dW/dr
   };
 
-  /// Whether the density pass keeps each particle's candidates for the force pass: in 1D and 2D (about 20
-  /// per particle at eta 1.2348, 4 bytes each). In 3D there are about 80, so the force pass walks the cells
-  /// again rather than hold 320 bytes per particle.
+  /// Whether each particle keeps a list of its candidates (Verlet list) for both passes: in 1D and 2D
+  /// (about 25 per particle at eta 1.2348, 4 bytes each, and 8 Dim bytes for the positions the lists were
+  /// built at). In 3D there are about 100, so each pass walks the cells rather than hold 400 bytes per
+  /// particle.
   static constexpr bool keeps_candidates = Dim < 3;
 
-  /// Calls f(j, r_ij) for every candidate j of particle i in the force pass: from the kept list (in the
-  /// order the cells were walked) or from the cells.
+  /// A list is built with the reach list_skin times the support it must cover; the 10 % skin lets it serve
+  /// while particles move (by at most 5 % of the largest support) or h grows.
+  static constexpr double list_skin = 1.1;
+
+  /// Calls f(j, r_ij) for every candidate j of particle i in the force pass: from the list or the cells.
   template <class F>
   void for_each_force_candidate(Index i, F&& f) const {
     const Vec<Dim>& r_i = p_.position[static_cast<std::size_t>(i)];
     if constexpr (keeps_candidates) {
-      for (const std::int32_t j : force_candidates_[static_cast<std::size_t>(i)]) {
+      for (const std::int32_t j : candidate_lists_[static_cast<std::size_t>(i)]) {
         f(Index{j}, box_.separation(r_i, p_.position[static_cast<std::size_t>(j)]));
       }
     } else {
@@ -287,35 +319,79 @@ class Hydro {
     }
   }
 
-  /// Keeps the candidates of particle i gathered by the density pass (1D and 2D).
-  void keep_candidates(Index i, const CandidateList<Dim>& candidates) {
+  /// Calls f(j) for every candidate j of particle i: from the list or the cells.
+  template <class F>
+  void for_each_candidate_index(Index i, const F& f) const {
     if constexpr (keeps_candidates) {
-      const auto first = candidates.index.begin();
-      force_candidates_[static_cast<std::size_t>(i)].assign(
-          first, first + static_cast<std::ptrdiff_t>(candidates.size));
+      for (const std::int32_t j : candidate_lists_[static_cast<std::size_t>(i)]) f(Index{j});
+    } else {
+      cells_.for_each_candidate(p_.position[static_cast<std::size_t>(i)], f);
     }
   }
 
-  /// Regathers every particle's candidates within `reach` (when h grew past the reach of the kept lists).
-  void regather_candidates(double reach) {
+  /// The distance within which the lists still hold every pair: they held every j within list_reach_ of
+  /// each i at list_positions_, and a pair's separation has since shrunk by at most twice the largest
+  /// displacement d (triangle inequality), so list_reach_ - 2 d. 0 when there are no lists.
+  [[nodiscard]] double covered_reach() const {
+    if (list_reach_ == 0.0) return 0.0;
+    const Index n = p_.size();
+    double displacement2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : displacement2)
+    for (Index i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      displacement2 =
+          std::max(displacement2, box_.separation(p_.position[k], list_positions_[k]).squaredNorm());
+    }
+    return std::max(0.0, list_reach_ - 2.0 * std::sqrt(displacement2));
+  }
+
+  /// Builds every particle's list: the j within `reach` from the cells, in ascending order, so that the
+  /// sums over a list do not depend on when it was built (a restart, which builds them afresh, then
+  /// repeats the uninterrupted run bit for bit).
+  void build_candidate_lists(double reach) {
     cells_.build(box_, p_.position, reach);
     const Index n = p_.size();
-    force_candidates_.resize(static_cast<std::size_t>(n));
+    candidate_lists_.resize(static_cast<std::size_t>(n));
 #pragma omp parallel
     {
       CandidateList<Dim> candidates;
 #pragma omp for schedule(dynamic, 64)
       for (Index i = 0; i < n; ++i) {
-        cells_.gather(p_.position[static_cast<std::size_t>(i)], p_.position, reach, candidates);
-        keep_candidates(i, candidates);
+        const auto k = static_cast<std::size_t>(i);
+        cells_.gather(p_.position[k], p_.position, reach, candidates);
+        auto& list = candidate_lists_[k];
+        const auto first = candidates.index.begin();
+        list.assign(first, first + static_cast<std::ptrdiff_t>(candidates.size));
+        sort_nearly_sorted(list);
       }
     }
-    candidate_reach_ = reach;
+    list_positions_ = p_.position;
+    list_reach_ = reach;
+    ++candidate_list_builds_;
   }
 
-  /// Gathers the candidates of particle i within `radius` and sizes the kernel-term arrays to them.
-  void gather_candidates(Index i, double radius, DensityScratch& scratch) const {
-    cells_.gather(p_.position[static_cast<std::size_t>(i)], p_.position, radius, scratch.list);
+  /// The candidates of particle i (every j within `reach`, from its list or the cells) with their
+  /// separations, and the kernel-term arrays sized to them.
+  void gather_candidates(Index i, double reach, DensityScratch& scratch) const {
+    const auto k = static_cast<std::size_t>(i);
+    if constexpr (keeps_candidates) {
+      const auto& list = candidate_lists_[k];
+      CandidateList<Dim>& c = scratch.list;
+      c.size = 0;
+      c.reserve_more(list.size());
+      const Vec<Dim>& r_i = p_.position[k];
+      for (std::size_t m = 0; m < list.size(); ++m) {
+        const std::int32_t j = list[m];
+        const Vec<Dim> r_ij = box_.separation(r_i, p_.position[static_cast<std::size_t>(j)]);
+        c.index[m] = j;
+        for (int a = 0; a < Dim; ++a) c.separation[a][m] = r_ij[a];
+        c.distance2[m] = r_ij.squaredNorm();
+      }
+      c.size = list.size();
+      c.take_square_roots();
+    } else {
+      cells_.gather(p_.position[k], p_.position, reach, scratch.list);
+    }
     if (scratch.w.size() < scratch.list.size) {
       scratch.w.resize(scratch.list.index.size());
       scratch.dw_dh.resize(scratch.list.index.size());
@@ -392,18 +468,18 @@ class Hydro {
   }
 
   /// Iterates h_i and, once converged, runs the end step. Returns 0 when done, the support radius it
-  /// needs when the neighbour grid is too coarse, or -1 when h left [h_min, h_max]. The candidates
-  /// within the grid's reach are gathered once, so each iteration only re-evaluates the kernel for n_i,
-  /// and the other sums are taken once, at the converged h.
-  double density_particle(Index i, double cell_size, DensityScratch& candidates) {
+  /// needs when that is beyond `reach` (h_i is then left as it was, so that the retry with a larger reach
+  /// takes the same path: the result does not depend on the reach), or -1 when h left [h_min, h_max].
+  /// The candidates within the reach are gathered once, so each iteration only re-evaluates the kernel
+  /// for n_i, and the other sums are taken once, at the converged h.
+  double density_particle(Index i, double reach, DensityScratch& candidates) {
     const auto k = static_cast<std::size_t>(i);
     const double target = std::pow(config_.eta, Dim);
     double h = p_.smoothing_length[k];
     if constexpr (requires { Method::fixed_smoothing_length; }) {
       const double support = Kernel::template support<Dim>(h);
-      if (support > cell_size) return support;
-      gather_candidates(i, cell_size, candidates);
-      keep_candidates(i, candidates.list);
+      if (support > reach) return support;
+      gather_candidates(i, reach, candidates);
       DensityAcc<Dim> s = number_sums(h, candidates);
       density_sums(i, h, candidates, s);
       density_end(i, s);
@@ -411,18 +487,14 @@ class Hydro {
     }
     double h_low = 0.0;
     double h_high = std::numeric_limits<double>::infinity();
-    gather_candidates(i, cell_size, candidates);
-    keep_candidates(i, candidates.list);
+    gather_candidates(i, reach, candidates);
     for (int iteration = 0; iteration < 100; ++iteration) {
       if (!(h >= h_min_ && h <= h_max_)) {
         p_.smoothing_length[k] = h;
         return -1.0;
       }
       const double support = Kernel::template support<Dim>(h);
-      if (support > cell_size) {
-        p_.smoothing_length[k] = h;
-        return support;
-      }
+      if (support > reach) return support;
       DensityAcc<Dim> s = number_sums(h, candidates);
       const double h_pow = std::pow(h, Dim);
       const double residual = s.number_density * h_pow - target;
@@ -493,8 +565,10 @@ class Hydro {
   std::vector<double> volume_weight_;
   std::vector<char> pending_;             // particles whose h the density pass has yet to converge
   std::vector<ParticleFactors> factors_;  // per-particle factors of the force pass; the sort's scratch
-  std::vector<std::vector<std::int32_t>> force_candidates_;  // kept candidates j of each i (1D, 2D)
-  double candidate_reach_ = 0.0;  // every kept list holds all j within this distance (0: none kept)
+  std::vector<std::vector<std::int32_t>> candidate_lists_;  // candidates j of each i, ascending (1D, 2D)
+  std::vector<Vec<Dim>> list_positions_;                    // the positions the lists were built at
+  double list_reach_ = 0.0;  // each list held every j within this distance (0: no lists)
+  std::int64_t candidate_list_builds_ = 0;
   double h_min_ = 0.0;
   double h_max_ = 0.0;
 };

@@ -34,6 +34,14 @@ struct CandidateList {
     distance2.resize(capacity);
     distance.resize(capacity);
   }
+
+  /// Fills distance from distance2 for entries [0, size).
+  void take_square_roots() {
+    const double* squared = distance2.data();
+    double* root = distance.data();
+#pragma omp simd
+    for (std::size_t k = 0; k < size; ++k) root[k] = std::sqrt(squared[k]);
+  }
 };
 
 template <int Dim>
@@ -154,10 +162,7 @@ class CellList {
       }
       candidates.size = m;
     });
-    const double* distance2 = candidates.distance2.data();
-    double* distance = candidates.distance.data();
-#pragma omp simd
-    for (std::size_t k = 0; k < candidates.size; ++k) distance[k] = std::sqrt(distance2[k]);
+    candidates.take_square_roots();
   }
 
  private:

@@ -8,7 +8,6 @@
 #include "core/particles.hpp"
 #include "eos/eos.hpp"
 #include "methods/pair.hpp"
-#include "neighbours/cell_list.hpp"
 
 namespace spsph::walls {
 
@@ -25,9 +24,11 @@ Vec<Dim> gravity_vector(const MethodParameters& parameters) {
 ///   rho_w = rho(P_w) through the wall material's EoS where it is barotropic (eq. 28)
 ///   v~_w = 2 v_w - sum_f v_f W_wf / sum_f W_wf   (eqs. 22-23; the no-slip velocity, for the viscous term)
 /// A wall particle with no fluid in reach keeps the state of the density pass.
-template <int Dim, class Kernel>
-void extrapolate_wall_states(ParticleSet<Dim>& p, const Box<Dim>& box, const CellList<Dim>& cells,
-                             const EosTable& eos, const MethodParameters& parameters) {
+/// for_each_candidate(w, f) calls f(j) for every j within reach of wall particle w (its support at least).
+template <int Dim, class Kernel, class ForEachCandidate>
+void extrapolate_wall_states(ParticleSet<Dim>& p, const Box<Dim>& box,
+                             const ForEachCandidate& for_each_candidate, const EosTable& eos,
+                             const MethodParameters& parameters) {
   const Index n = p.size();
   const Vec<Dim> g = gravity_vector<Dim>(parameters);
 #pragma omp parallel for schedule(dynamic, 64)
@@ -41,7 +42,7 @@ void extrapolate_wall_states(ParticleSet<Dim>& p, const Box<Dim>& box, const Cel
     double pressure_sum = 0.0;
     Vec<Dim> weighted_offset = Vec<Dim>::Zero();
     Vec<Dim> velocity_sum = Vec<Dim>::Zero();
-    cells.for_each_candidate(r_w, [&](Index f) {
+    for_each_candidate(w, [&](Index f) {
       const auto l = static_cast<std::size_t>(f);
       if (p.is_wall(l)) return;
       const Vec<Dim> r_wf = box.separation(r_w, p.position[l]);

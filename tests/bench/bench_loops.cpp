@@ -52,6 +52,7 @@ struct SquareFixture {
   Hydro<Method, 2, CubicSpline> hydro;
 };
 
+/// The density pass at fixed positions: the candidate lists are kept (as in most steps of a run; 1D, 2D).
 template <class Method>
 void density_loop(benchmark::State& state) {
   SquareFixture<Method> fixture(state);
@@ -74,17 +75,19 @@ void force_loop(benchmark::State& state) {
   state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
 }
 
-/// Whole time steps as the solver takes them (sort, kick-drift, density, forces, kick) at the CFL step.
-/// Counter: particle-steps per second.
+/// Whole time steps as the solver takes them (a sort every sort_interval_steps steps, kick-drift, density,
+/// forces, kick) at the CFL step, so with the candidate lists built as often as in a run. Counter:
+/// particle-steps per second.
 template <class Method>
 void step_loop(benchmark::State& state) {
   SquareFixture<Method> fixture(state);
   fixture.hydro.compute_forces();
   Leapfrog<Method, 2, CubicSpline> leapfrog(fixture.hydro);
   double particle_steps = 0.0;
+  std::int64_t step = 0;
   for (auto _ : state) {
     const double dt = time_step<CubicSpline>(fixture.particles, fixture.config);
-    fixture.hydro.sort_particles();
+    if (step++ % sort_interval_steps == 0) fixture.hydro.sort_particles();
     leapfrog.step(fixture.particles, fixture.box, dt);
     particle_steps += static_cast<double>(fixture.particles.size());
   }

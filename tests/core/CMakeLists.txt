@@ -1,1 +1,2 @@
 spsph_add_gtest(test_particles test_particles.cpp)
+spsph_add_gtest(test_hydro test_hydro.cpp)

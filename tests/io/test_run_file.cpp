@@ -16,6 +16,7 @@
 #include "core/errors.hpp"
 #include "io/io_test_support.hpp"
 #include "io/run_file.hpp"
+#include "support/field_bytes.hpp"
 
 namespace spsph::io {
 namespace {
@@ -567,47 +568,6 @@ TEST(RunFileErrors, FloatingPointParticleIds) {
 // Checkpoints
 // ------------------------------------------------------------------------------------------------
 
-/// Field names in ParticleSet::for_each_field order (for failure messages).
-constexpr std::array<const char*, 29> field_names{"position",
-                                                  "velocity",
-                                                  "mass",
-                                                  "internal_energy",
-                                                  "smoothing_length",
-                                                  "pseudo_mass",
-                                                  "pseudo_density",
-                                                  "particle_id",
-                                                  "material_id",
-                                                  "particle_kind",
-                                                  "acceleration",
-                                                  "internal_energy_rate",
-                                                  "pseudo_mass_rate",
-                                                  "pseudo_density_rate",
-                                                  "density",
-                                                  "pressure",
-                                                  "sound_speed",
-                                                  "number_density",
-                                                  "grad_h_term",
-                                                  "velocity_divergence",
-                                                  "velocity_curl",
-                                                  "balsara",
-                                                  "signal_velocity",
-                                                  "diffusion_coefficient",
-                                                  "neighbour_count",
-                                                  "pressure_clamped",
-                                                  "wall_velocity",
-                                                  "viscosity_alpha",
-                                                  "previous_velocity_divergence"};
-
-/// The bytes of every field, in for_each_field order: equal bytes mean a bit-identical restart.
-template <int Dim>
-std::vector<std::string> field_bytes(ParticleSet<Dim> particles) {
-  std::vector<std::string> bytes;
-  particles.for_each_field([&bytes](auto& field) {
-    bytes.emplace_back(reinterpret_cast<const char*>(field.data()), field.size() * sizeof(field.front()));
-  });
-  return bytes;
-}
-
 /// Every scalar parameter as exact text (%a for doubles), in for_each_parameter order.
 std::vector<std::string> parameter_texts(const RunConfig& config) {
   std::vector<std::string> texts;
@@ -675,12 +635,7 @@ TYPED_TEST(CheckpointRoundTrip, RestoresEveryFieldBitForBit) {
 
   const RunConfig defaults;  // a named object: GCC 12 crashes on RunConfig{} here inside a typed test
   const RunData<Dim> read = read_run_file<Dim>(path, defaults);
-  const auto expected_bytes = field_bytes(written.particles);
-  const auto read_bytes = field_bytes(read.particles);
-  ASSERT_EQ(read_bytes.size(), field_names.size());
-  for (std::size_t k = 0; k < field_names.size(); ++k) {
-    EXPECT_TRUE(read_bytes[k] == expected_bytes[k]) << "field " << field_names[k] << " differs";
-  }
+  EXPECT_EQ(testing_support::differing_fields(read.particles, written.particles), std::vector<std::string>{});
   EXPECT_EQ(parameter_texts(read.config), parameter_texts(written.config));
   ASSERT_EQ(read.config.materials.size(), 2U);
   for (std::size_t k = 0; k < 2; ++k) {
@@ -726,12 +681,7 @@ TEST(Checkpoint, LeavesOutUnusedOptionalFields) {
   }
   const RunConfig defaults;
   const RunData<2> read = read_run_file<2>(path, defaults);
-  const auto expected_bytes = field_bytes(written.particles);
-  const auto read_bytes = field_bytes(read.particles);
-  ASSERT_EQ(read_bytes.size(), field_names.size());
-  for (std::size_t k = 0; k < field_names.size(); ++k) {
-    EXPECT_TRUE(read_bytes[k] == expected_bytes[k]) << "field " << field_names[k] << " differs";
-  }
+  EXPECT_EQ(testing_support::differing_fields(read.particles, written.particles), std::vector<std::string>{});
 }
 
 TEST(Checkpoint, KeepsTheFlagsOfARunFileWithoutSmoothingLengths) {
