@@ -2,8 +2,9 @@
 // (smoothing length by Newton-Raphson with bisection fallback, then the method's end step) and the force
 // pass (the method's pair function over all neighbours). Loops gather over j for each i, so they are
 // race-free and deterministic for any thread count. In 1D and 2D each particle keeps a list of its
-// candidates (every j within a reach with a skin, ascending j) that both passes walk, over steps, until a
-// particle has moved far enough to leave it incomplete or the particles are re-sorted (Verlet lists).
+// candidates (every j within the larger of its own and j's reach, its support with a skin; ascending j)
+// that both passes walk, over steps, until a move or a growth of h could leave a list incomplete or the
+// particles are re-sorted (Verlet lists).
 #pragma once
 
 #include <omp.h>
@@ -139,13 +140,13 @@ class Hydro {
 
   /// Sorts the particle arrays by cell for memory locality (call only between steps).
   void sort_particles() {
-    cells_.build(box_, p_.position, max_support() * 1.1);
+    cells_.build(box_, p_.position, max_support() * list_skin);
     // The force factors are not live between steps: their storage is the sort's scratch.
     static_assert(sizeof(ParticleFactors) >= sizeof(Vec<Dim>));
     factors_.resize(static_cast<std::size_t>(p_.size()));
     p_.reorder(cells_.sorted_order(), std::as_writable_bytes(std::span(factors_)));
     cells_.adopt_sorted_order();
-    list_reach_ = 0.0;  // the candidate lists name the old order
+    list_reach_.clear();  // the candidate lists name the old order
   }
 
   /// Density pass: h_i from n_i h_i^D = eta^D (Newton-Raphson, steps clipped to [h/2, 2h], bisection
@@ -168,15 +169,16 @@ class Hydro {
     }
 
     pending_.assign(static_cast<std::size_t>(n), 1);
-    // Every j within `reach` of every i is a candidate: from the cells (3D), or from the lists, kept while
-    // they still cover the largest support (1D, 2D).
+    // Every j within `reach` of particle i is among its candidates: from the cells, one reach for all (3D),
+    // or from its list, kept while every list still holds every pair it must (1D, 2D).
     double reach = max_support() * list_skin;
+    double approach = 0.0;  // how much a pair's separation may have shrunk since the lists were built
     if constexpr (keeps_candidates) {
-      const double covered = covered_reach();
-      if (covered < max_support()) {
-        build_candidate_lists(reach);
+      const ListCoverage coverage = list_coverage();
+      if (coverage.complete) {
+        approach = coverage.approach;
       } else {
-        reach = covered;
+        build_candidate_lists();
       }
     }
     for (int attempt = 0; attempt < 8; ++attempt) {
@@ -189,14 +191,17 @@ class Hydro {
 #pragma omp for schedule(dynamic, 64)
         for (Index i = 0; i < n; ++i) {
           if (!pending_[static_cast<std::size_t>(i)]) continue;
-          const double support_needed = density_particle(i, reach, candidates);
+          const auto k = static_cast<std::size_t>(i);
+          const double reach_i = keeps_candidates ? list_reach_[k] - approach : reach;
+          const double support_needed = density_particle(i, reach_i, candidates);
           if (support_needed == 0.0) {
-            pending_[static_cast<std::size_t>(i)] = 0;
+            pending_[k] = 0;
           } else if (support_needed < 0.0) {
 #pragma omp critical
             failed = failed < 0 ? i : std::min(failed, i);
           } else {
             needed = std::max(needed, support_needed);
+            if constexpr (keeps_candidates) support_needed_[k] = support_needed;
           }
         }
       }
@@ -212,8 +217,12 @@ class Hydro {
         walls::extrapolate_wall_states<Dim, Kernel>(p_, box_, for_each_candidate, eos_, parameters_);
         return;
       }
-      reach = needed * list_skin;
-      if constexpr (keeps_candidates) build_candidate_lists(reach);
+      if constexpr (keeps_candidates) {
+        build_candidate_lists();
+        approach = 0.0;
+      } else {
+        reach = needed * list_skin;
+      }
     }
     throw InstabilityError("smoothing length iteration did not converge within 8 neighbour-grid rebuilds");
   }
@@ -221,10 +230,9 @@ class Hydro {
   /// Force pass: accelerations, du/dt, dZ/dt, dy/dt, signal velocities and diffusion coefficients.
   void compute_forces() {
     const Index n = p_.size();
-    const double support = max_support();
     if constexpr (keeps_candidates) {
-      if (support > covered_reach()) build_candidate_lists(support * list_skin);
-    } else if (support > cells_.cell_size()) {
+      if (!list_coverage().complete) build_candidate_lists();
+    } else if (const double support = max_support(); support > cells_.cell_size()) {
       cells_.build(box_, p_.position, support * list_skin);
     }
     factors_.resize(static_cast<std::size_t>(n));
@@ -302,8 +310,8 @@ class Hydro {
   /// particle.
   static constexpr bool keeps_candidates = Dim < 3;
 
-  /// A list is built with the reach list_skin times the support it must cover; the 10 % skin lets it serve
-  /// while particles move (by at most 5 % of the largest support) or h grows.
+  /// A particle's reach is list_skin times the support it must cover; the 10 % skin lets the lists serve
+  /// while particles move (by at most 5 % of a support) or h grows.
   static constexpr double list_skin = 1.1;
 
   /// Calls f(j, r_ij) for every candidate j of particle i in the force pass: from the list or the cells.
@@ -329,28 +337,50 @@ class Hydro {
     }
   }
 
-  /// The distance within which the lists still hold every pair: they held every j within list_reach_ of
-  /// each i at list_positions_, and a pair's separation has since shrunk by at most twice the largest
-  /// displacement d (triangle inequality), so list_reach_ - 2 d. 0 when there are no lists.
-  [[nodiscard]] double covered_reach() const {
-    if (list_reach_ == 0.0) return 0.0;
+  struct ListCoverage {
+    double approach = 0.0;  // twice the largest displacement since the build: the most a separation shrank
+    bool complete = false;  // every list still holds every pair within the larger support of the two
+  };
+
+  /// Whether the lists still hold every pair that interacts: list i held every j with |r_ij| <
+  /// max(R_i, R_j) at list_positions_, and a separation has since shrunk by at most twice the largest
+  /// displacement d (triangle inequality). So while every particle's support H_k + 2 d <= R_k, any pair
+  /// with |r_ij| < max(H_i, H_j) now was within max(R_i, R_j) then. Not complete when there are no lists.
+  [[nodiscard]] ListCoverage list_coverage() const {
+    if (list_reach_.empty()) return {};
     const Index n = p_.size();
     double displacement2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : displacement2)
+    double excess = -std::numeric_limits<double>::infinity();  // the largest H_k - R_k
+#pragma omp parallel for schedule(static) reduction(max : displacement2, excess)
     for (Index i = 0; i < n; ++i) {
       const auto k = static_cast<std::size_t>(i);
       displacement2 =
           std::max(displacement2, box_.separation(p_.position[k], list_positions_[k]).squaredNorm());
+      excess = std::max(excess, Kernel::template support<Dim>(p_.smoothing_length[k]) - list_reach_[k]);
     }
-    return std::max(0.0, list_reach_ - 2.0 * std::sqrt(displacement2));
+    const double approach = 2.0 * std::sqrt(displacement2);
+    return {approach, excess + approach <= 0.0};
   }
 
-  /// Builds every particle's list: the j within `reach` from the cells, in ascending order, so that the
-  /// sums over a list do not depend on when it was built (a restart, which builds them afresh, then
-  /// repeats the uninterrupted run bit for bit).
-  void build_candidate_lists(double reach) {
-    cells_.build(box_, p_.position, reach);
+  /// Builds every particle's list: the j within max(R_i, R_j), each particle's reach R_k being list_skin
+  /// times its support (or the support a failed h iteration needed), from the cells, in ascending order, so
+  /// that the sums over a list do not depend on when it was built (a restart, which builds them afresh,
+  /// then repeats the uninterrupted run bit for bit). The larger of the two reaches makes the lists
+  /// symmetric: a pair is kept if either particle's support could come to hold the other.
+  void build_candidate_lists() {
     const Index n = p_.size();
+    list_reach_.resize(static_cast<std::size_t>(n));
+    support_needed_.resize(static_cast<std::size_t>(n), 0.0);
+    double largest_reach = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : largest_reach)
+    for (Index i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const double support = Kernel::template support<Dim>(p_.smoothing_length[k]);
+      list_reach_[k] = list_skin * std::max(support, support_needed_[k]);
+      largest_reach = std::max(largest_reach, list_reach_[k]);
+      support_needed_[k] = 0.0;
+    }
+    cells_.build(box_, p_.position, largest_reach);
     candidate_lists_.resize(static_cast<std::size_t>(n));
 #pragma omp parallel
     {
@@ -358,15 +388,18 @@ class Hydro {
 #pragma omp for schedule(dynamic, 64)
       for (Index i = 0; i < n; ++i) {
         const auto k = static_cast<std::size_t>(i);
-        cells_.gather(p_.position[k], p_.position, reach, candidates);
+        cells_.gather(p_.position[k], p_.position, largest_reach, candidates);
         auto& list = candidate_lists_[k];
-        const auto first = candidates.index.begin();
-        list.assign(first, first + static_cast<std::ptrdiff_t>(candidates.size));
+        list.clear();
+        for (std::size_t m = 0; m < candidates.size; ++m) {
+          const std::int32_t j = candidates.index[m];
+          const double reach = std::max(list_reach_[k], list_reach_[static_cast<std::size_t>(j)]);
+          if (candidates.distance2[m] < reach * reach) list.push_back(j);
+        }
         sort_nearly_sorted(list);
       }
     }
     list_positions_ = p_.position;
-    list_reach_ = reach;
     ++candidate_list_builds_;
   }
 
@@ -567,7 +600,8 @@ class Hydro {
   std::vector<ParticleFactors> factors_;  // per-particle factors of the force pass; the sort's scratch
   std::vector<std::vector<std::int32_t>> candidate_lists_;  // candidates j of each i, ascending (1D, 2D)
   std::vector<Vec<Dim>> list_positions_;                    // the positions the lists were built at
-  double list_reach_ = 0.0;  // each list held every j within this distance (0: no lists)
+  std::vector<double> list_reach_;      // R_k: list i holds every j within max(R_i, R_j) (empty: no lists)
+  std::vector<double> support_needed_;  // the support a particle's h iteration needed beyond its reach
   std::int64_t candidate_list_builds_ = 0;
   double h_min_ = 0.0;
   double h_max_ = 0.0;

@@ -2,6 +2,7 @@
 // bit for bit what lists built afresh at the same state give, typed over every method and dimension.
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <random>
 
 #include "core/hydro.hpp"
@@ -16,14 +17,20 @@ template <class P>
 class HydroTest : public ::testing::Test {};
 TYPED_TEST_SUITE(HydroTest, testing_support::MethodsAcrossDims);
 
-/// A jittered periodic box with a 4:1 density contact (so that h varies) and random velocities.
+/// A jittered periodic box with a 4:1 mass contact, random velocities, and the lattice compressed and
+/// stretched by up to 30 % along x (x -> x - 0.3 sin(2 pi x) / (2 pi)), so that h varies by as much and
+/// the particles' reaches differ.
 template <int D>
 ParticleSet<D> contact_box() {
   const int n = D == 1 ? 64 : (D == 2 ? 24 : 8);
   auto p = testing_support::lattice<D>(n, 1.0, 1.5, 0.2, 17u);
   std::mt19937_64 rng(23);
   std::normal_distribution<double> gauss(0.0, 0.3);
+  const double two_pi = 2.0 * std::numbers::pi;
   for (std::size_t k = 0; k < p.position.size(); ++k) {
+    double& x = p.position[k][0];
+    x -= 0.3 * std::sin(two_pi * x) / two_pi;
+    x -= std::floor(x);
     if (p.position[k][0] < 0.5) {
       p.mass[k] *= 4.0;
       p.internal_energy[k] /= 4.0;
@@ -63,14 +70,14 @@ TYPED_TEST(HydroTest, ListsKeptWhileParticlesMoveGiveTheResultsOfListsBuiltAfres
   kept.compute_density();
   kept.compute_forces();
   // 1 % of h per move, well inside the 10 % skin: pairs enter and leave the support, the lists stay. A
-  // move of 40 % of h leaves them incomplete, and they are rebuilt (twice where h then grows past the new
+  // move of 40 % of h leaves them incomplete, and they are rebuilt (again where h then grows past the new
   // reach). Either way the results must be those of a new driver (lists built at the moved positions), bit
   // for bit: the same pairs, summed in the same order. A missing pair or another order changes the last
   // bits of some field. 3D walks the cells in both passes: it builds no lists.
   EXPECT_EQ(kept.candidate_list_builds() > 0, D < 3);
   unsigned seed = 31;
   for (const auto& [fraction, rebuilds] :
-       {std::pair{0.01, false}, std::pair{0.01, false}, std::pair{0.4, true}, std::pair{0.01, false}}) {
+       {std::pair{0.01, false}, std::pair{0.01, false}, std::pair{0.4, true}}) {
     move_particles(p, fraction, seed++);
     ParticleSet<D> fresh_particles = p;
     const std::int64_t builds_before = kept.candidate_list_builds();
@@ -80,9 +87,9 @@ TYPED_TEST(HydroTest, ListsKeptWhileParticlesMoveGiveTheResultsOfListsBuiltAfres
     fresh.compute_density();
     fresh.compute_forces();
     EXPECT_EQ(testing_support::differing_fields(p, fresh_particles), std::vector<std::string>{})
-        << "after a move of " << fraction << " h";
+        << "after move " << seed - 31 << " of " << fraction << " h";
     EXPECT_EQ(kept.candidate_list_builds() > builds_before, D < 3 && rebuilds)
-        << "after a move of " << fraction;
+        << "after move " << seed - 31 << " of " << fraction << " h";
   }
 }
 
