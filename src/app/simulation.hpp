@@ -425,7 +425,8 @@ class Simulation {
         .add("particle_steps_per_second", wall > 0.0 ? static_cast<double>(steps_this_run) *
                                                            static_cast<double>(data_.particles.size()) / wall
                                                      : 0.0)
-        .add("frames", data_.state.next_frame);
+        .add("frames", data_.state.next_frame)
+        .add("candidate_list_builds_this_run", hydro_.candidate_list_builds());
     io::write_file_atomically((std::filesystem::path(options_.output_directory) / "run.json").string(),
                               json.str(2));
   }
