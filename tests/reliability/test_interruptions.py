@@ -118,10 +118,17 @@ def test_sigterm_writes_a_checkpoint_and_a_valid_index_then_resumes_identically(
                                                                                 tmp_path: Path) -> None:
     ref = reference(run_file, "ssph", tmp_path)
     out = tmp_path / "terminated"
-    process = start([str(run_file), "--output", str(out), "--method", "ssph", *COMMON])
-    deadline = time.time() + 120
-    while not (out / "particles_000003.vtu").exists() and time.time() < deadline:
-        time.sleep(0.005)
+    # As for the kill chains: a run that ends before the signal is sent (the watcher descheduled on a loaded
+    # machine for the rest of this 0.3 s run) proves nothing, so it is started again, up to 5 times.
+    for _ in range(5):
+        shutil.rmtree(out, ignore_errors=True)
+        process = start([str(run_file), "--output", str(out), "--method", "ssph", *COMMON])
+        deadline = time.time() + 120
+        while not (out / "particles_000003.vtu").exists() and process.poll() is None and time.time() < deadline:
+            time.sleep(0.005)
+        if process.poll() is None:
+            break
+        process.communicate(timeout=120)
     process.send_signal(signal.SIGTERM)
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == EXIT_INTERRUPTED, stderr
