@@ -27,7 +27,8 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 add_library(spsph_warnings INTERFACE)
 target_compile_options(spsph_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        $<$<BOOL:${SPSPH_WERROR}>:-Werror>)
-# -march=native makes the pair loops 1.3-1.5x faster here (README "Benchmarks"). AVX-512 is left out: it
+# -march=native made the pair loops 1.3-1.5x faster here (README "Benchmarks"; measured with fused
+# multiply-adds, before -ffp-contract=off, which cost 5 % of the force pass). AVX-512 is left out: it
 # measured no faster here, and valgrind cannot run it. -ffp-contract=off: no multiply-add is fused, so a
 # vectorised loop rounds as its scalar remainder does (with fusing, the kernel terms of a pair differed in
 # the last bit with its place in a candidate list, and kept lists could not give the sums of lists built

@@ -171,8 +171,8 @@ class Hydro {
     pending_.assign(static_cast<std::size_t>(n), 1);
     // Every j within `reach` of particle i is among its candidates: from the cells, one reach for all (3D),
     // or from its list, kept while every list still holds every pair it must (1D, 2D).
-    double reach = max_support() * list_skin;
-    double approach = 0.0;  // how much a pair's separation may have shrunk since the lists were built
+    double reach = 0.0;     // 3D
+    double approach = 0.0;  // 1D, 2D: how much a pair's separation may have shrunk since the lists were built
     if constexpr (keeps_candidates) {
       const ListCoverage coverage = list_coverage();
       if (coverage.complete) {
@@ -180,6 +180,8 @@ class Hydro {
       } else {
         build_candidate_lists();
       }
+    } else {
+      reach = max_support() * list_skin;
     }
     for (int attempt = 0; attempt < 8; ++attempt) {
       if constexpr (!keeps_candidates) cells_.build(box_, p_.position, reach);
@@ -305,9 +307,9 @@ class Hydro {
   };
 
   /// Whether each particle keeps a list of its candidates (Verlet list) for both passes: in 1D and 2D
-  /// (about 25 per particle at eta 1.2348, 4 bytes each, and 8 Dim bytes for the positions the lists were
-  /// built at). In 3D there are about 100, so each pass walks the cells rather than hold 400 bytes per
-  /// particle.
+  /// (about 25 per particle at eta 1.2348, 4 bytes each, and 8 Dim + 16 bytes for the positions the lists
+  /// were built at, the reaches and the supports a failed h iteration needed). In 3D there are about 100, so
+  /// each pass walks the cells rather than hold 400 bytes per particle.
   static constexpr bool keeps_candidates = Dim < 3;
 
   /// A particle's reach is list_skin times the support it must cover; the 10 % skin lets the lists serve
