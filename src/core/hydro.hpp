@@ -248,40 +248,34 @@ class Hydro {
     const ForceView<Dim> view{p_, volume_weight_, factors_, parameters_};
     const bool has_pseudo_mass_rate = !p_.pseudo_mass_rate.empty();  // released where unused
     const bool has_pseudo_density_rate = !p_.pseudo_density_rate.empty();
-#pragma omp parallel for schedule(dynamic, 64)
-    for (Index i = 0; i < n; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      const KernelScale scale_i =
-          Kernel::template scale_from_inverse_support<Dim>(factors_[k].inverse_support);
-      const double support_i = Kernel::template support<Dim>(p_.smoothing_length[k]);
-      const double support_i2 = support_i * support_i;
-      ForceAcc<Dim> acc;
-      acc.signal_velocity = 2.0 * p_.sound_speed[k];
-      for_each_force_candidate(i, [&](Index j, const Vec<Dim>& r_ij) {
-        const double r2 = r_ij.squaredNorm();
-        if (r2 == 0.0) return;  // the particle itself (or one at the same place: no direction)
-        // Pairs interact within the larger support: r < H_i or r < H_j (the second test only if needed).
-        const double inverse_support_j = factors_[static_cast<std::size_t>(j)].inverse_support;
-        if (r2 >= support_i2 && r2 * inverse_support_j * inverse_support_j >= 1.0) return;
-        const double r = std::sqrt(r2);
-        const double inverse_r = 1.0 / r;
-        const KernelScale scale_j = Kernel::template scale_from_inverse_support<Dim>(inverse_support_j);
-        PairGeom<Dim> g;
-        g.i = i;
-        g.j = j;
-        g.r_ij = r_ij;
-        g.r = r;
-        g.inverse_r = inverse_r;
-        g.grad_w_i = (Kernel::template evaluate<Dim>(r, scale_i).dw_dr * inverse_r) * r_ij;
-        g.grad_w_j = (Kernel::template evaluate<Dim>(r, scale_j).dw_dr * inverse_r) * r_ij;
-        Method::force_pair(view, g, acc);
-      });
-      p_.acceleration[k] = acc.acceleration;
-      p_.internal_energy_rate[k] = acc.du_dt;
-      if (has_pseudo_mass_rate) p_.pseudo_mass_rate[k] = acc.pseudo_mass_rate;
-      if (has_pseudo_density_rate) p_.pseudo_density_rate[k] = acc.pseudo_density_rate;
-      p_.signal_velocity[k] = acc.signal_velocity;
-      p_.diffusion_coefficient[k] = acc.diffusion_coefficient;
+#pragma omp parallel
+    {
+      ForceScratch scratch;
+#pragma omp for schedule(dynamic, 64)
+      for (Index i = 0; i < n; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        const std::size_t interacting = interacting_pairs(i, scratch);
+        ForceAcc<Dim> acc;
+        acc.signal_velocity = 2.0 * p_.sound_speed[k];
+        const CandidateList<Dim>& pairs = scratch.pairs;
+        for (std::size_t m = 0; m < interacting; ++m) {
+          PairGeom<Dim> g;
+          g.i = i;
+          g.j = pairs.index[m];
+          for (int a = 0; a < Dim; ++a) g.r_ij[a] = pairs.separation[a][m];
+          g.r = pairs.distance[m];
+          g.inverse_r = scratch.inverse_distance[m];
+          g.grad_w_i = scratch.gradient_i[m] * g.r_ij;
+          g.grad_w_j = scratch.gradient_j[m] * g.r_ij;
+          Method::force_pair(view, g, acc);
+        }
+        p_.acceleration[k] = acc.acceleration;
+        p_.internal_energy_rate[k] = acc.du_dt;
+        if (has_pseudo_mass_rate) p_.pseudo_mass_rate[k] = acc.pseudo_mass_rate;
+        if (has_pseudo_density_rate) p_.pseudo_density_rate[k] = acc.pseudo_density_rate;
+        p_.signal_velocity[k] = acc.signal_velocity;
+        p_.diffusion_coefficient[k] = acc.diffusion_coefficient;
+      }
     }
     walls::finish_forces(p_, parameters_);
   }
@@ -304,6 +298,26 @@ class Hydro {
     std::vector<double> w;      // W(r_ij, h)
     std::vector<double> dw_dh;  // dW/dh
     std::vector<double> dw_dr;  // dW/dr
+  };
+
+  /// The interacting pairs of one particle in the force pass (index, separation, r^2, r) and what
+  /// interacting_pairs computes for them.
+  struct ForceScratch {
+    CandidateList<Dim> pairs;
+    std::vector<double> inverse_support_j;  // 1 / H_j
+    std::vector<double> inverse_distance;   // 1 / r_ij
+    std::vector<double> gradient_i;         // dW(r_ij, h_i)/dr / r_ij: grad_i W(h_i) = gradient_i r_ij
+    std::vector<double> gradient_j;         // dW(r_ij, h_j)/dr / r_ij
+    /// Makes room for `extra` more pairs beyond pairs.size.
+    void reserve_more(std::size_t extra) {
+      pairs.reserve_more(extra);
+      const std::size_t capacity = pairs.index.size();
+      if (inverse_support_j.size() >= capacity) return;
+      inverse_support_j.resize(capacity);
+      inverse_distance.resize(capacity);
+      gradient_i.resize(capacity);
+      gradient_j.resize(capacity);
+    }
   };
 
   /// Whether each particle keeps a list of its candidates (Verlet list) for both passes: in 1D and 2D
@@ -432,6 +446,64 @@ class Hydro {
       scratch.dw_dh.resize(scratch.list.index.size());
       scratch.dw_dr.resize(scratch.list.index.size());
     }
+  }
+
+  /// The pairs of particle i that interact in the force pass (r < H_i or r < H_j, r > 0), in candidate
+  /// order, with 1/r and the kernel gradients' radial factors dW(r, h_i)/dr / r and dW(r, h_j)/dr / r;
+  /// returns how many. The candidates are kept without a branch (each is written, and the count advances
+  /// past those that interact); the arithmetic is then one branch-free loop over the pairs that vectorises
+  /// and rounds as a scalar loop would, so a pair's values do not depend on its place.
+  std::size_t interacting_pairs(Index i, ForceScratch& scratch) const {
+    const auto k = static_cast<std::size_t>(i);
+    const double support_i = Kernel::template support<Dim>(p_.smoothing_length[k]);
+    const double support_i2 = support_i * support_i;
+    std::size_t count = 0;
+    scratch.pairs.size = 0;
+    if constexpr (keeps_candidates) scratch.reserve_more(candidate_lists_[k].size());
+    for_each_force_candidate(i, [&](Index j, const Vec<Dim>& r_ij) {
+      if constexpr (!keeps_candidates) {
+        if (count == scratch.pairs.index.size()) scratch.reserve_more(count + 1);
+      }
+      const double r2 = r_ij.squaredNorm();
+      const double inverse_support_j = factors_[static_cast<std::size_t>(j)].inverse_support;
+      CandidateList<Dim>& pairs = scratch.pairs;
+      pairs.index[count] = static_cast<std::int32_t>(j);
+      for (int a = 0; a < Dim; ++a) pairs.separation[a][count] = r_ij[a];
+      pairs.distance2[count] = r2;
+      scratch.inverse_support_j[count] = inverse_support_j;
+      // Pairs interact within the larger support; r = 0 is the particle itself (or one at the same place:
+      // no direction).
+      const bool within = r2 < support_i2 || r2 * inverse_support_j * inverse_support_j < 1.0;
+      count += r2 != 0.0 && within ? 1 : 0;
+    });
+    scratch.pairs.size = count;
+    scratch.pairs.take_square_roots();
+    const double inverse_support_i = factors_[k].inverse_support;
+    const KernelScale scale_i = Kernel::template scale_from_inverse_support<Dim>(inverse_support_i);
+    const double* distance = scratch.pairs.distance.data();
+    const double* inverse_support = scratch.inverse_support_j.data();
+    double* inverse_distance = scratch.inverse_distance.data();
+    double* gradient_i = scratch.gradient_i.data();
+    double* gradient_j = scratch.gradient_j.data();
+#pragma omp simd
+    for (std::size_t m = 0; m < count; ++m) {
+      const double r = distance[m];
+      const double inverse_r = 1.0 / r;
+      const KernelScale scale_j = Kernel::template scale_from_inverse_support<Dim>(inverse_support[m]);
+      const double q_i_of_r = r * inverse_support_i;
+      const double q_j_of_r = r * inverse_support[m];
+      const double q_i = q_i_of_r < 1.0 ? q_i_of_r : 1.0;  // f'(1) = 0: no force beyond a support
+      const double q_j = q_j_of_r < 1.0 ? q_j_of_r : 1.0;
+      double f = 0.0;
+      double df_i = 0.0;
+      double df_j = 0.0;
+      Kernel::template shape<Dim>(q_i, f, df_i);
+      Kernel::template shape<Dim>(q_j, f, df_j);
+      inverse_distance[m] = inverse_r;
+      gradient_i[m] = (scale_i.norm_gradient * df_i) * inverse_r;
+      gradient_j[m] = (scale_j.norm_gradient * df_j) * inverse_r;
+    }
+    return count;
   }
 
   /// The number-density sums n_i and dn_i/dh at smoothing length h (all the iteration of h needs). Keeps
