@@ -295,9 +295,9 @@ class Hydro {
   /// them, density_sums reads them), parallel to the candidate arrays.
   struct DensityScratch {
     CandidateList<Dim> list;
-    std::vector<double> w;      // W(r_ij, h)
-    std::vector<double> dw_dh;  // dW/dh
-    std::vector<double> dw_dr;  // dW/dr
+    std::vector<double> w;         // W(r_ij, h)
+    std::vector<double> dw_dh;     // dW/dh
+    std::vector<double> gradient;  // dW/dr / r (0 at r = 0): grad_i W = gradient r_ij
   };
 
   /// The interacting pairs of one particle in the force pass (index, separation, r^2, r) and what
@@ -444,7 +444,7 @@ class Hydro {
     if (scratch.w.size() < scratch.list.size) {
       scratch.w.resize(scratch.list.index.size());
       scratch.dw_dh.resize(scratch.list.index.size());
-      scratch.dw_dr.resize(scratch.list.index.size());
+      scratch.gradient.resize(scratch.list.index.size());
     }
   }
 
@@ -520,7 +520,7 @@ class Hydro {
     const double* distance = scratch.list.distance.data();
     double* w = scratch.w.data();
     double* dw_dh = scratch.dw_dh.data();
-    double* dw_dr = scratch.dw_dr.data();
+    double* gradient = scratch.gradient.data();
     const std::size_t size = scratch.list.size;
     // Every value computed before the selects, so that they become blends (vectorisable only with
     // -fno-trapping-math: CMakeLists.txt).
@@ -539,7 +539,7 @@ class Hydro {
       const KernelValue kv{norm * f, norm_gradient * df};
       w[k] = kv.w;
       dw_dh[k] = kv.template dw_dh_from_inverse_h<Dim>(r, inverse_h);
-      dw_dr[k] = kv.dw_dr;
+      gradient[k] = r > 0.0 ? kv.dw_dr / r : 0.0;  // 0 for the particle itself
     }
     DensityAcc<Dim> s;
     for (std::size_t k = 0; k < size; ++k) {
@@ -553,19 +553,17 @@ class Hydro {
   /// Completes the sums of number_sums(h) (same h, same candidates): y_i, dy_i/dh, div v and curl v terms.
   /// Scalar: vectorised, its loads of x_j and v_j would be gathers (not measured since -fno-trapping-math
   /// made vectorisation possible at all).
-  void density_sums(Index i, double h, const DensityScratch& scratch, DensityAcc<Dim>& s) const {
+  void density_sums(Index i, const DensityScratch& scratch, DensityAcc<Dim>& s) const {
     const Vec<Dim> v_i = p_.velocity[static_cast<std::size_t>(i)];
-    const double support = Kernel::template support<Dim>(h);
-    const double support2 = support * support;
     const CandidateList<Dim>& list = scratch.list;
+    // Without a branch on the support (a third of the candidates lie beyond it, unpredictably): their
+    // kernel terms are exact zeros, so their terms add nothing and the sums equal those over the neighbours.
     for (std::size_t k = 0; k < list.size; ++k) {
-      if (list.distance2[k] >= support2) continue;
       const auto l = static_cast<std::size_t>(list.index[k]);
       const double x_j = volume_weight_[l];
       Vec<Dim> r_ij;
       for (int a = 0; a < Dim; ++a) r_ij[a] = list.separation[a][k];
-      const double r = list.distance[k];
-      const Vec<Dim> grad_w = (r > 0.0 ? scratch.dw_dr[k] / r : 0.0) * r_ij;  // 0 for the particle itself
+      const Vec<Dim> grad_w = scratch.gradient[k] * r_ij;
       const Vec<Dim> v_ij = v_i - p_.velocity[l];
       s.weighted_density += x_j * scratch.w[k];
       s.dy_dh += x_j * scratch.dw_dh[k];
@@ -588,7 +586,7 @@ class Hydro {
       if (support > reach) return support;
       gather_candidates(i, reach, candidates);
       DensityAcc<Dim> s = number_sums(h, candidates);
-      density_sums(i, h, candidates, s);
+      density_sums(i, candidates, s);
       density_end(i, s);
       return 0.0;
     }
@@ -607,7 +605,7 @@ class Hydro {
       const double residual = s.number_density * h_pow - target;
       if (std::abs(residual) <= config_.h_tolerance * Dim * target) {
         p_.smoothing_length[k] = h;
-        density_sums(i, h, candidates, s);
+        density_sums(i, candidates, s);
         density_end(i, s);
         return 0.0;
       }

@@ -1,5 +1,6 @@
 // The driver's candidate lists (1D, 2D), kept over steps while they cover every pair: the passes give
-// bit for bit what lists built afresh at the same state give, typed over every method and dimension.
+// bit for bit what lists built afresh at the same state give; and the force pass against a brute-force
+// sum over all pairs. Typed over every method and dimension.
 #include <gtest/gtest.h>
 
 #include <numbers>
@@ -90,6 +91,104 @@ TYPED_TEST(HydroTest, ListsKeptWhileParticlesMoveGiveTheResultsOfListsBuiltAfres
         << "after move " << seed - 31 << " of " << fraction << " h";
     EXPECT_EQ(kept.candidate_list_builds() > builds_before, D < 3 && rebuilds)
         << "after move " << seed - 31 << " of " << fraction << " h";
+  }
+}
+
+/// The force pass by brute force into p's force fields: for each i every j in ascending order, each pair
+/// that interacts (r < H_i or r < H_j, r > 0) with both kernel gradients evaluated one at a time by the
+/// scalar kernel (CubicSpline::evaluate), then the walls' and gravity's finish as in the driver.
+template <class Method, int D>
+void brute_force_forces(ParticleSet<D>& p, const Box<D>& box, const std::vector<double>& volume_weight,
+                        const MethodParameters& parameters) {
+  const std::size_t n = p.position.size();
+  std::vector<ParticleFactors> factors(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double y = p.pseudo_density[k];
+    factors[k] = {p.pressure[k] / (y * y), 1.0 / volume_weight[k], 1.0 / p.mass[k],
+                  1.0 / CubicSpline::support<D>(p.smoothing_length[k])};
+  }
+  const ForceView<D> view{p, volume_weight, factors, parameters};
+  std::vector<ForceAcc<D>> sums(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    ForceAcc<D>& acc = sums[i];
+    acc.signal_velocity = 2.0 * p.sound_speed[i];
+    const KernelScale scale_i = CubicSpline::scale_from_inverse_support<D>(factors[i].inverse_support);
+    for (std::size_t j = 0; j < n; ++j) {
+      const Vec<D> r_ij = box.separation(p.position[i], p.position[j]);
+      const double r = std::sqrt(r_ij.squaredNorm());
+      const KernelScale scale_j = CubicSpline::scale_from_inverse_support<D>(factors[j].inverse_support);
+      if (r == 0.0 || (r * scale_i.inverse_support >= 1.0 && r * scale_j.inverse_support >= 1.0)) continue;
+      PairGeom<D> g;
+      g.i = static_cast<Index>(i);
+      g.j = static_cast<Index>(j);
+      g.r_ij = r_ij;
+      g.r = r;
+      g.inverse_r = 1.0 / r;
+      g.grad_w_i = (CubicSpline::evaluate<D>(r, scale_i).dw_dr * g.inverse_r) * r_ij;
+      g.grad_w_j = (CubicSpline::evaluate<D>(r, scale_j).dw_dr * g.inverse_r) * r_ij;
+      Method::force_pair(view, g, acc);
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    p.acceleration[k] = sums[k].acceleration;
+    p.internal_energy_rate[k] = sums[k].du_dt;
+    if (!p.pseudo_mass_rate.empty()) p.pseudo_mass_rate[k] = sums[k].pseudo_mass_rate;
+    if (!p.pseudo_density_rate.empty()) p.pseudo_density_rate[k] = sums[k].pseudo_density_rate;
+    p.signal_velocity[k] = sums[k].signal_velocity;
+    p.diffusion_coefficient[k] = sums[k].diffusion_coefficient;
+  }
+  walls::finish_forces(p, parameters);
+}
+
+TYPED_TEST(HydroTest, ForcePassEqualsABruteForceSumOverAllPairs) {
+  using Method = typename TypeParam::Type;
+  constexpr int D = TypeParam::dim;
+  const auto box = testing_support::periodic_unit_box<D>();
+  RunConfig config;
+  config.diffusion_alpha = 0.1;
+  auto p = contact_box<D>();
+  if constexpr (requires { Method::density_by_continuity; }) {
+    Hydro<Ssph, D, CubicSpline>(p, box, config).compute_density();
+    p.pseudo_density = p.density;
+  }
+  Hydro<Method, D, CubicSpline> hydro(p, box, config);
+  hydro.compute_density();
+  move_particles(p, 0.02, 41u);  // lists kept from before the move: a pair's place in its list varies
+  hydro.compute_density();
+  ParticleSet<D> brute = p;
+  hydro.compute_forces();
+  brute_force_forces<Method, D>(brute, box, hydro.volume_weight(), hydro.parameters());
+  if constexpr (D < 3) {
+    // The lists are in ascending order, so the driver sums the same pairs in the same order and each pair's
+    // terms round alike in its vectorised loop: every field bit for bit. A missing, extra or reordered pair,
+    // or a gradient rounded otherwise, changes the last bits of some particle's sums.
+    EXPECT_EQ(testing_support::differing_fields(p, brute), std::vector<std::string>{});
+  } else {
+    // 3D sums in the order the cells are walked: equal to round-off. The bound is 1e-12 of the field's
+    // largest magnitude; a missing pair changes a sum by about 1/30 of a typical term.
+    const auto expect_close = [](const auto& driver, const auto& reference, const char* name) {
+      double scale = 0.0;
+      for (std::size_t k = 0; k < reference.size(); ++k) {
+        scale = std::max(scale, std::abs(static_cast<double>(reference[k])));
+      }
+      for (std::size_t k = 0; k < reference.size(); ++k) {
+        ASSERT_NEAR(driver[k], reference[k], 1e-12 * scale) << name << " of particle " << k;
+      }
+    };
+    for (int a = 0; a < D; ++a) {
+      std::vector<double> driver(p.size());
+      std::vector<double> reference(p.size());
+      for (std::size_t k = 0; k < driver.size(); ++k) {
+        driver[k] = p.acceleration[k][a];
+        reference[k] = brute.acceleration[k][a];
+      }
+      expect_close(driver, reference, "acceleration");
+    }
+    expect_close(p.internal_energy_rate, brute.internal_energy_rate, "internal_energy_rate");
+    expect_close(p.pseudo_mass_rate, brute.pseudo_mass_rate, "pseudo_mass_rate");
+    expect_close(p.pseudo_density_rate, brute.pseudo_density_rate, "pseudo_density_rate");
+    expect_close(p.signal_velocity, brute.signal_velocity, "signal_velocity");
+    expect_close(p.diffusion_coefficient, brute.diffusion_coefficient, "diffusion_coefficient");
   }
 }
 
