@@ -56,17 +56,30 @@ void move_particles(ParticleSet<D>& p, double fraction, unsigned seed) {
   }
 }
 
-TYPED_TEST(HydroTest, ListsKeptWhileParticlesMoveGiveTheResultsOfListsBuiltAfresh) {
-  using Method = typename TypeParam::Type;
-  constexpr int D = TypeParam::dim;
-  const auto box = testing_support::periodic_unit_box<D>();
+/// The default configuration with SPSPH's diffusion on, so that its terms are summed too.
+RunConfig diffusion_config() {
   RunConfig config;
   config.diffusion_alpha = 0.1;
+  return config;
+}
+
+/// contact_box as `Method` starts from it: a continuity-density method's y is the summed density.
+template <class Method, int D>
+ParticleSet<D> start_of(const Box<D>& box, const RunConfig& config) {
   auto p = contact_box<D>();
   if constexpr (requires { Method::density_by_continuity; }) {
     Hydro<Ssph, D, CubicSpline>(p, box, config).compute_density();
     p.pseudo_density = p.density;
   }
+  return p;
+}
+
+TYPED_TEST(HydroTest, ListsKeptWhileParticlesMoveGiveTheResultsOfListsBuiltAfresh) {
+  using Method = typename TypeParam::Type;
+  constexpr int D = TypeParam::dim;
+  const auto box = testing_support::periodic_unit_box<D>();
+  const RunConfig config = diffusion_config();
+  auto p = start_of<Method>(box, config);
   Hydro<Method, D, CubicSpline> kept(p, box, config);
   kept.compute_density();
   kept.compute_forces();
@@ -144,13 +157,8 @@ TYPED_TEST(HydroTest, ForcePassEqualsABruteForceSumOverAllPairs) {
   using Method = typename TypeParam::Type;
   constexpr int D = TypeParam::dim;
   const auto box = testing_support::periodic_unit_box<D>();
-  RunConfig config;
-  config.diffusion_alpha = 0.1;
-  auto p = contact_box<D>();
-  if constexpr (requires { Method::density_by_continuity; }) {
-    Hydro<Ssph, D, CubicSpline>(p, box, config).compute_density();
-    p.pseudo_density = p.density;
-  }
+  const RunConfig config = diffusion_config();
+  auto p = start_of<Method>(box, config);
   Hydro<Method, D, CubicSpline> hydro(p, box, config);
   hydro.compute_density();
   move_particles(p, 0.02, 41u);  // lists kept from before the move: a pair's place in its list varies
