@@ -50,11 +50,19 @@ std::size_t time_step_limiter(const ParticleSet<Dim>& p, const RunConfig& config
   return limiter;
 }
 
+/// h a time dt ahead, the start of the next density pass's iteration: dh/dt = (h/D) div v (from rho h^D =
+/// const and the continuity equation drho/dt = -rho div v), integrated as h exp(div v dt / D) with the
+/// exponent clipped to +-0.2.
+template <int Dim>
+double predicted_smoothing_length(double h, double velocity_divergence, double dt) {
+  return h * std::exp(std::clamp(velocity_divergence * dt / Dim, -0.2, 0.2));
+}
+
 /// One KDK step of length dt (the Gadget-2 scheme, Springel 2005, MNRAS 364, 1105):
 ///   v_half = v + a dt/2;  x += v_half dt;  forces at x with v_pred = v_half + a dt/2;
 ///   v = v_half + a_new dt/2, and likewise u, Z and (integrated variant) y.
-/// h is predicted with dh/dt = (h/D) div v (from rho h^D = const and the continuity equation) before the
-/// density pass (not for constant-h methods); wall particles are not moved.
+/// h is predicted (predicted_smoothing_length) before the density pass, except for constant-h methods; wall
+/// particles are not moved.
 template <class Method, int Dim, class Kernel>
 class Leapfrog {
  public:
@@ -88,9 +96,9 @@ class Leapfrog {
         p.pseudo_density[k] = pseudo_density_half_[k] + half * p.pseudo_density_rate[k];
       }
       if constexpr (!requires { Method::fixed_smoothing_length; }) {
-        const double growth = std::clamp(p.velocity_divergence[k] * dt / Dim, -0.2, 0.2);
         p.smoothing_length[k] =
-            std::clamp(p.smoothing_length[k] * std::exp(growth), hydro_.h_min(), hydro_.h_max());
+            std::clamp(predicted_smoothing_length<Dim>(p.smoothing_length[k], p.velocity_divergence[k], dt),
+                       hydro_.h_min(), hydro_.h_max());
       }
     }
     hydro_.compute_density();
