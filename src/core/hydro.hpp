@@ -248,37 +248,62 @@ class Hydro {
     const ForceView<Dim> view{p_, volume_weight_, factors_, parameters_};
     const bool has_pseudo_mass_rate = !p_.pseudo_mass_rate.empty();  // released where unused
     const bool has_pseudo_density_rate = !p_.pseudo_density_rate.empty();
+    const Index chunks = (n + force_chunk - 1) / force_chunk;
 #pragma omp parallel
     {
       ForceScratch scratch;
-#pragma omp for schedule(dynamic, 64)
-      for (Index i = 0; i < n; ++i) {
-        const auto k = static_cast<std::size_t>(i);
-        const std::size_t interacting = interacting_pairs(i, scratch);
-        ForceAcc<Dim> acc;
-        acc.signal_velocity = 2.0 * p_.sound_speed[k];
-        const CandidateList<Dim>& pairs = scratch.pairs;
-        for (std::size_t m = 0; m < interacting; ++m) {
-          PairGeom<Dim> g;
-          g.i = i;
-          g.j = pairs.index[m];
-          for (int a = 0; a < Dim; ++a) g.r_ij[a] = pairs.separation[a][m];
-          g.r = pairs.distance[m];
-          g.inverse_r = scratch.inverse_distance[m];
-          g.grad_w_i = scratch.gradient_i[m] * g.r_ij;
-          g.grad_w_j = scratch.gradient_j[m] * g.r_ij;
-          Method::force_pair(view, g, acc);
+#pragma omp for schedule(dynamic, 1)
+      for (Index chunk = 0; chunk < chunks; ++chunk) {
+        const Index begin = chunk * force_chunk;
+        const Index end = std::min(n, begin + force_chunk);
+        // What the chunk's particles receive from pairs evaluated on the lower side (symmetric pairs).
+        std::vector<ForceAcc<Dim>>& received = scratch.received;
+        received.assign(static_cast<std::size_t>(end - begin), ForceAcc<Dim>());
+        for (Index i = begin; i < end; ++i) {
+          const auto k = static_cast<std::size_t>(i);
+          const InteractingPairs counts = interacting_pairs(i, begin, end, scratch);
+          ForceAcc<Dim> acc;
+          acc.signal_velocity = 2.0 * p_.sound_speed[k];
+          const CandidateList<Dim>& pairs = scratch.pairs;
+          for (std::size_t m = 0; m < counts.total; ++m) {
+            PairGeom<Dim> g;
+            g.i = i;
+            g.j = pairs.index[m];
+            for (int a = 0; a < Dim; ++a) g.r_ij[a] = pairs.separation[a][m];
+            g.r = pairs.distance[m];
+            g.inverse_r = scratch.inverse_distance[m];
+            g.grad_w_i = scratch.gradient_i[m] * g.r_ij;
+            g.grad_w_j = scratch.gradient_j[m] * g.r_ij;
+            if (m >= counts.symmetric_begin && m < counts.symmetric_end) {
+              force_pair_both<Method>(view, g, acc, received[static_cast<std::size_t>(g.j - begin)]);
+            } else {
+              Method::force_pair(view, g, acc);
+            }
+          }
+          const ForceAcc<Dim>& from_lower = received[static_cast<std::size_t>(i - begin)];
+          p_.acceleration[k] = from_lower.acceleration + acc.acceleration;
+          p_.internal_energy_rate[k] = from_lower.du_dt + acc.du_dt;
+          if (has_pseudo_mass_rate)
+            p_.pseudo_mass_rate[k] = from_lower.pseudo_mass_rate + acc.pseudo_mass_rate;
+          if (has_pseudo_density_rate) {
+            p_.pseudo_density_rate[k] = from_lower.pseudo_density_rate + acc.pseudo_density_rate;
+          }
+          p_.signal_velocity[k] = std::max(from_lower.signal_velocity, acc.signal_velocity);
+          p_.diffusion_coefficient[k] = std::max(from_lower.diffusion_coefficient, acc.diffusion_coefficient);
         }
-        p_.acceleration[k] = acc.acceleration;
-        p_.internal_energy_rate[k] = acc.du_dt;
-        if (has_pseudo_mass_rate) p_.pseudo_mass_rate[k] = acc.pseudo_mass_rate;
-        if (has_pseudo_density_rate) p_.pseudo_density_rate[k] = acc.pseudo_density_rate;
-        p_.signal_velocity[k] = acc.signal_velocity;
-        p_.diffusion_coefficient[k] = acc.diffusion_coefficient;
       }
     }
     walls::finish_forces(p_, parameters_);
   }
+
+  /// Particles per chunk of the force pass: one thread's work, fixed so that the sums do not depend on the
+  /// number of threads. The pairs within a chunk are evaluated once for both particles (1D, 2D); the
+  /// particles are sorted by cell row by row, so a chunk is a strip (2048 are 16 rows of the 128^2 square)
+  /// and pairs across its two long sides are evaluated from each side. Measured on the square (force pass,
+  /// 1 thread): 2.66 ms with 256, 2.31 with 1024, 2.24 with 2048, 2.22 with 4096 (3.08 gathering); a Morton
+  /// order of the cells, whose chunks are squares, measured slower (2.43 ms at 1024), its neighbours being
+  /// further apart in memory. The accumulators of a chunk (56 bytes per particle in 2D) stay in cache.
+  static constexpr Index force_chunk = 2048;
 
   [[nodiscard]] const std::vector<double>& volume_weight() const { return volume_weight_; }
   /// How many times the candidate lists were built (1D, 2D; always 0 in 3D).
@@ -308,6 +333,8 @@ class Hydro {
     std::vector<double> inverse_distance;   // 1 / r_ij
     std::vector<double> gradient_i;         // dW(r_ij, h_i)/dr / r_ij: grad_i W(h_i) = gradient_i r_ij
     std::vector<double> gradient_j;         // dW(r_ij, h_j)/dr / r_ij
+    std::vector<ForceAcc<Dim>>
+        received;  // per particle of the chunk, from its symmetric pairs with lower ones
     /// Makes room for `extra` more pairs beyond pairs.size.
     void reserve_more(std::size_t extra) {
       pairs.reserve_more(extra);
@@ -329,19 +356,6 @@ class Hydro {
   /// A particle's reach is list_skin times the support it must cover; the 10 % skin lets the lists serve
   /// while particles move (by at most 5 % of a support) or h grows.
   static constexpr double list_skin = 1.1;
-
-  /// Calls f(j, r_ij) for every candidate j of particle i in the force pass: from the list or the cells.
-  template <class F>
-  void for_each_force_candidate(Index i, F&& f) const {
-    const Vec<Dim>& r_i = p_.position[static_cast<std::size_t>(i)];
-    if constexpr (keeps_candidates) {
-      for (const std::int32_t j : candidate_lists_[static_cast<std::size_t>(i)]) {
-        f(Index{j}, box_.separation(r_i, p_.position[static_cast<std::size_t>(j)]));
-      }
-    } else {
-      cells_.for_each_candidate_separation(r_i, p_.position, f);
-    }
-  }
 
   /// Calls f(j) for every candidate j of particle i: from the list or the cells.
   template <class F>
@@ -448,22 +462,29 @@ class Hydro {
     }
   }
 
-  /// The pairs of particle i that interact in the force pass (r < H_i or r < H_j, r > 0), in candidate
-  /// order, with 1/r and the kernel gradients' radial factors dW(r, h_i)/dr / r and dW(r, h_j)/dr / r;
-  /// returns how many. The candidates are kept without a branch (each is written, and the count advances
-  /// past those that interact); the arithmetic is then one branch-free loop over the pairs that vectorises
-  /// and rounds as a scalar loop would, so a pair's values do not depend on its place.
-  std::size_t interacting_pairs(Index i, ForceScratch& scratch) const {
+  /// How interacting_pairs split a particle's pairs: [symmetric_begin, symmetric_end) are evaluated for
+  /// both sides, the others for i only.
+  struct InteractingPairs {
+    std::size_t total = 0;
+    std::size_t symmetric_begin = 0;
+    std::size_t symmetric_end = 0;
+  };
+
+  /// The pairs of particle i that interact in the force pass (r < H_i or r < H_j, r > 0), with 1/r and the
+  /// kernel gradients' radial factors dW(r, h_i)/dr / r and dW(r, h_j)/dr / r. With candidate lists (1D,
+  /// 2D), i being in the chunk [begin, end): the pairs with chunk particles j > i are symmetric (evaluated
+  /// here for both sides), those with chunk particles j < i are left out (evaluated on j's side), and those
+  /// with particles outside the chunk are for i alone; all in list order. In 3D (cells) every pair is for
+  /// i alone, in cell order. The candidates are kept without a branch (each is written, and the count
+  /// advances past those that interact); the arithmetic is then one branch-free loop over the pairs that
+  /// vectorises and rounds as a scalar loop would, so a pair's values do not depend on its place.
+  InteractingPairs interacting_pairs(Index i, Index begin, Index end, ForceScratch& scratch) const {
     const auto k = static_cast<std::size_t>(i);
     const double support_i = Kernel::template support<Dim>(p_.smoothing_length[k]);
     const double support_i2 = support_i * support_i;
     std::size_t count = 0;
     scratch.pairs.size = 0;
-    if constexpr (keeps_candidates) scratch.reserve_more(candidate_lists_[k].size());
-    for_each_force_candidate(i, [&](Index j, const Vec<Dim>& r_ij) {
-      if constexpr (!keeps_candidates) {
-        if (count == scratch.pairs.index.size()) scratch.reserve_more(count + 1);
-      }
+    const auto keep = [&](Index j, const Vec<Dim>& r_ij) {
       const double r2 = r_ij.squaredNorm();
       const double inverse_support_j = factors_[static_cast<std::size_t>(j)].inverse_support;
       CandidateList<Dim>& pairs = scratch.pairs;
@@ -475,19 +496,55 @@ class Hydro {
       // no direction).
       const bool within = r2 < support_i2 || r2 * inverse_support_j * inverse_support_j < 1.0;
       count += r2 != 0.0 && within ? 1 : 0;
-    });
+    };
+    InteractingPairs split;
+    if constexpr (keeps_candidates) {
+      // The list ascends: [first, lower) j < begin, [lower, above_i) begin <= j <= i (left out), [above_i,
+      // upper) i < j < end (symmetric), [upper, last) j >= end.
+      const auto& list = candidate_lists_[k];
+      scratch.reserve_more(list.size());
+      const Vec<Dim>& r_i = p_.position[k];
+      const auto keep_range = [&](auto from, auto to) {
+        for (auto m = from; m != to; ++m)
+          keep(Index{*m}, box_.separation(r_i, p_.position[static_cast<std::size_t>(*m)]));
+      };
+      // The three bounds by counting (branch-free over a short list, where a binary search mispredicts).
+      std::ptrdiff_t below_begin = 0;
+      std::ptrdiff_t up_to_i = 0;
+      std::ptrdiff_t below_end = 0;
+      for (const std::int32_t j : list) {
+        below_begin += j < begin ? 1 : 0;
+        up_to_i += j <= i ? 1 : 0;
+        below_end += j < end ? 1 : 0;
+      }
+      const auto lower = list.begin() + below_begin;
+      const auto above_i = list.begin() + up_to_i;
+      const auto upper = list.begin() + below_end;
+      keep_range(list.begin(), lower);
+      split.symmetric_begin = count;
+      keep_range(above_i, upper);
+      split.symmetric_end = count;
+      keep_range(upper, list.end());
+    } else {
+      cells_.for_each_candidate_separation(p_.position[k], p_.position, [&](Index j, const Vec<Dim>& r_ij) {
+        if (count == scratch.pairs.index.size()) scratch.reserve_more(count + 1);
+        keep(j, r_ij);
+      });
+    }
+    split.total = count;
     scratch.pairs.size = count;
-    scratch.pairs.take_square_roots();
     const double inverse_support_i = factors_[k].inverse_support;
     const KernelScale scale_i = Kernel::template scale_from_inverse_support<Dim>(inverse_support_i);
-    const double* distance = scratch.pairs.distance.data();
+    const double* distance2 = scratch.pairs.distance2.data();
     const double* inverse_support = scratch.inverse_support_j.data();
+    double* distance = scratch.pairs.distance.data();
     double* inverse_distance = scratch.inverse_distance.data();
     double* gradient_i = scratch.gradient_i.data();
     double* gradient_j = scratch.gradient_j.data();
 #pragma omp simd
     for (std::size_t m = 0; m < count; ++m) {
-      const double r = distance[m];
+      const double r = std::sqrt(distance2[m]);
+      distance[m] = r;
       const double inverse_r = 1.0 / r;
       const KernelScale scale_j = Kernel::template scale_from_inverse_support<Dim>(inverse_support[m]);
       const double q_i_of_r = r * inverse_support_i;
@@ -503,7 +560,7 @@ class Hydro {
       gradient_i[m] = (scale_i.norm_gradient * df_i) * inverse_r;
       gradient_j[m] = (scale_j.norm_gradient * df_j) * inverse_r;
     }
-    return count;
+    return split;
   }
 
   /// The number-density sums n_i and dn_i/dh at smoothing length h (all the iteration of h needs). Keeps

@@ -50,6 +50,31 @@ inline void pressure_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, Fo
   acc.du_dt += x_i * x_j * inv_m_i * term_i * v_ij.dot(g.grad_w_i);
 }
 
+/// pressure_pair for i and for j at once (j's terms from the mirrored pair, bit for bit: the sum
+/// term_i grad_i W(h_i) + term_j grad_i W(h_j) and v_ij are common to both, with the opposite sign).
+template <int Dim>
+inline void pressure_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
+                                    ForceAcc<Dim>& acc_j) {
+  const auto& p = view.particles;
+  const auto i = static_cast<std::size_t>(g.i);
+  const auto j = static_cast<std::size_t>(g.j);
+  const ParticleFactors& factors_i = view.factors[i];
+  const ParticleFactors& factors_j = view.factors[j];
+  const double x_i = view.volume_weight[i];
+  const double x_j = view.volume_weight[j];
+  const double f_ij = view.parameters.grad_h ? 1.0 - p.grad_h_term[i] * factors_j.inverse_volume_weight : 1.0;
+  const double f_ji = view.parameters.grad_h ? 1.0 - p.grad_h_term[j] * factors_i.inverse_volume_weight : 1.0;
+  const double term_i = f_ij * factors_i.pressure_term;
+  const double term_j = f_ji * factors_j.pressure_term;
+  const double x_ij = x_i * x_j;
+  const Vec<Dim> force = term_i * g.grad_w_i + term_j * g.grad_w_j;
+  acc_i.acceleration -= (x_ij * factors_i.inverse_mass) * force;
+  acc_j.acceleration += (x_ij * factors_j.inverse_mass) * force;
+  const Vec<Dim> v_ij = p.velocity[i] - p.velocity[j];
+  acc_i.du_dt += x_ij * factors_i.inverse_mass * term_i * v_ij.dot(g.grad_w_i);
+  acc_j.du_dt += x_ij * factors_j.inverse_mass * term_j * v_ij.dot(g.grad_w_j);
+}
+
 /// Continuity equation in the general volume element, for the integrated pseudo-density:
 ///   dy_i/dt = sum_j x_j v_ij . grad_i W(h_i)  (= -y_i (div v)_i)   (Yamamoto, Saitoh & Makino 2015, PASJ 67,
 ///   37)

@@ -22,6 +22,22 @@ struct PairGeom {
   Vec<Dim> grad_w_j = Vec<Dim>::Zero();  // grad_i W(r_ij, h_j)
 };
 
+/// The same pair seen from j: r_ji = -r_ij, grad_j W(r_ji, h_j) = -grad_i W(r_ij, h_j) and grad_j W(r_ji,
+/// h_i) = -grad_i W(r_ij, h_i). Every value is an exact negation, so a pair function gives j's terms bit for
+/// bit as a pass gathering from j's side would.
+template <int Dim>
+inline PairGeom<Dim> mirrored(const PairGeom<Dim>& g) {
+  PairGeom<Dim> m;
+  m.i = g.j;
+  m.j = g.i;
+  m.r_ij = -g.r_ij;
+  m.r = g.r;
+  m.inverse_r = g.inverse_r;
+  m.grad_w_i = -g.grad_w_j;
+  m.grad_w_j = -g.grad_w_i;
+  return m;
+}
+
 /// Parameters of the dissipative and method-specific terms, resolved once from the RunConfig.
 struct MethodParameters {
   double viscosity_alpha = 1.0;
@@ -76,5 +92,18 @@ struct ForceAcc {
   double signal_velocity = 0.0;        // max_j v_sig,ij
   double diffusion_coefficient = 0.0;  // max_j D_ij
 };
+
+/// Both sides of one pair (the symmetric force pass): the method's force_pair_symmetric, which shares the
+/// terms common to i and j, where it has one; else its force_pair from each side.
+template <class Method, int Dim>
+inline void force_pair_both(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
+                            ForceAcc<Dim>& acc_j) {
+  if constexpr (requires { Method::template force_pair_symmetric<Dim>(view, g, acc_i, acc_j); }) {
+    Method::template force_pair_symmetric<Dim>(view, g, acc_i, acc_j);
+  } else {
+    Method::force_pair(view, g, acc_i);
+    Method::force_pair(view, mirrored(g), acc_j);
+  }
+}
 
 }  // namespace spsph

@@ -89,4 +89,31 @@ inline void viscosity_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, F
   acc.du_dt += 0.5 * p.mass[j] * pi_ij * v_ij.dot(grad_w_mean);
 }
 
+/// viscosity_pair for i and for j at once (j's terms from the mirrored pair, bit for bit: mu_ij, v_sig and
+/// Pi_ij are symmetric, the mean gradient changes sign).
+template <int Dim>
+inline void viscosity_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
+                                     ForceAcc<Dim>& acc_j) {
+  const auto& p = view.particles;
+  const auto i = static_cast<std::size_t>(g.i);
+  const auto j = static_cast<std::size_t>(g.j);
+  const Vec<Dim> v_ij = p.velocity[i] - p.velocity[j];
+  const double mu_ij = std::min(v_ij.dot(g.r_ij) * g.inverse_r, 0.0);
+  const double v_sig = p.sound_speed[i] + p.sound_speed[j] - view.parameters.viscosity_beta * mu_ij;
+  acc_i.signal_velocity = std::max(acc_i.signal_velocity, v_sig);
+  acc_j.signal_velocity = std::max(acc_j.signal_velocity, v_sig);
+  const double alpha_ij =
+      view.parameters.time_dependent_alpha
+          ? 0.5 * (p.viscosity_alpha[i] * p.balsara[i] + p.viscosity_alpha[j] * p.balsara[j])
+          : view.parameters.viscosity_alpha * 0.5 * (p.balsara[i] + p.balsara[j]);
+  const double rho_ij = 0.5 * (p.density[i] + p.density[j]);
+  const double pi_ij = -0.5 * alpha_ij * v_sig * mu_ij / rho_ij;
+  const Vec<Dim> grad_w_mean = 0.5 * (g.grad_w_i + g.grad_w_j);
+  acc_i.acceleration -= p.mass[j] * pi_ij * grad_w_mean;
+  acc_j.acceleration += p.mass[i] * pi_ij * grad_w_mean;
+  const double work = v_ij.dot(grad_w_mean);
+  acc_i.du_dt += 0.5 * p.mass[j] * pi_ij * work;
+  acc_j.du_dt += 0.5 * p.mass[i] * pi_ij * work;
+}
+
 }  // namespace spsph::viscosity

@@ -1,9 +1,12 @@
 // The driver's candidate lists (1D, 2D), kept over steps while they cover every pair: the passes give
-// bit for bit what lists built afresh at the same state give; and the force pass against a brute-force
-// sum over all pairs. Typed over every method and dimension.
+// bit for bit what lists built afresh at the same state give; the force pass against a brute-force sum over
+// all pairs, bit for bit for any number of threads; and the symmetric pair terms against each side's.
+// Typed over every method and dimension.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "core/hydro.hpp"
@@ -20,10 +23,9 @@ TYPED_TEST_SUITE(HydroTest, testing_support::MethodsAcrossDims);
 
 /// A jittered periodic box with a 4:1 mass contact, random velocities, and the lattice compressed and
 /// stretched by up to 30 % along x (x -> x - 0.3 sin(2 pi x) / (2 pi)), so that h varies by as much and
-/// the particles' reaches differ.
+/// the particles' reaches differ; n per axis.
 template <int D>
-ParticleSet<D> contact_box() {
-  const int n = D == 1 ? 64 : (D == 2 ? 24 : 8);
+ParticleSet<D> contact_box(int n) {
   auto p = testing_support::lattice<D>(n, 1.0, 1.5, 0.2, 17u);
   std::mt19937_64 rng(23);
   std::normal_distribution<double> gauss(0.0, 0.3);
@@ -63,10 +65,19 @@ RunConfig diffusion_config() {
   return config;
 }
 
+/// Particles per axis of the contact box: small, or (1D, 2D) more than two of the force pass's chunks, so
+/// that pairs within a chunk (symmetric) and across chunks (from each side) are both summed.
+enum class BoxSize { small, several_chunks };
+template <int D>
+int per_axis(BoxSize size) {
+  if (size == BoxSize::small) return D == 1 ? 64 : (D == 2 ? 24 : 8);
+  return D == 1 ? 5000 : (D == 2 ? 72 : 8);
+}
+
 /// contact_box as `Method` starts from it: a continuity-density method's y is the summed density.
 template <class Method, int D>
-ParticleSet<D> start_of(const Box<D>& box, const RunConfig& config) {
-  auto p = contact_box<D>();
+ParticleSet<D> start_of(const Box<D>& box, const RunConfig& config, BoxSize size) {
+  auto p = contact_box<D>(per_axis<D>(size));
   if constexpr (requires { Method::density_by_continuity; }) {
     Hydro<Ssph, D, CubicSpline>(p, box, config).compute_density();
     p.pseudo_density = p.density;
@@ -79,7 +90,7 @@ TYPED_TEST(HydroTest, ListsKeptWhileParticlesMoveGiveTheResultsOfListsBuiltAfres
   constexpr int D = TypeParam::dim;
   const auto box = testing_support::periodic_unit_box<D>();
   const RunConfig config = diffusion_config();
-  auto p = start_of<Method>(box, config);
+  auto p = start_of<Method>(box, config, BoxSize::small);
   Hydro<Method, D, CubicSpline> kept(p, box, config);
   kept.compute_density();
   kept.compute_forces();
@@ -107,6 +118,41 @@ TYPED_TEST(HydroTest, ListsKeptWhileParticlesMoveGiveTheResultsOfListsBuiltAfres
   }
 }
 
+/// The force pass's per-particle factors, as the driver computes them.
+template <int D>
+std::vector<ParticleFactors> force_factors(const ParticleSet<D>& p,
+                                           const std::vector<double>& volume_weight) {
+  std::vector<ParticleFactors> factors(p.position.size());
+  for (std::size_t k = 0; k < factors.size(); ++k) {
+    const double y = p.pseudo_density[k];
+    factors[k] = {p.pressure[k] / (y * y), 1.0 / volume_weight[k], 1.0 / p.mass[k],
+                  1.0 / CubicSpline::support<D>(p.smoothing_length[k])};
+  }
+  return factors;
+}
+
+/// The geometry of pair (i, j) seen from i, with both kernel gradients evaluated one at a time by the scalar
+/// kernel (CubicSpline::evaluate); none if the pair does not interact (r >= H_i and r >= H_j, or r = 0).
+template <int D>
+std::optional<PairGeom<D>> pair_geometry(const ParticleSet<D>& p, const Box<D>& box,
+                                         const std::vector<ParticleFactors>& factors, std::size_t i,
+                                         std::size_t j) {
+  const Vec<D> r_ij = box.separation(p.position[i], p.position[j]);
+  const double r = std::sqrt(r_ij.squaredNorm());
+  const KernelScale scale_i = CubicSpline::scale_from_inverse_support<D>(factors[i].inverse_support);
+  const KernelScale scale_j = CubicSpline::scale_from_inverse_support<D>(factors[j].inverse_support);
+  if (r == 0.0 || (r * scale_i.inverse_support >= 1.0 && r * scale_j.inverse_support >= 1.0)) return {};
+  PairGeom<D> g;
+  g.i = static_cast<Index>(i);
+  g.j = static_cast<Index>(j);
+  g.r_ij = r_ij;
+  g.r = r;
+  g.inverse_r = 1.0 / r;
+  g.grad_w_i = (CubicSpline::evaluate<D>(r, scale_i).dw_dr * g.inverse_r) * r_ij;
+  g.grad_w_j = (CubicSpline::evaluate<D>(r, scale_j).dw_dr * g.inverse_r) * r_ij;
+  return g;
+}
+
 /// The force pass by brute force into p's force fields: for each i every j in ascending order, each pair
 /// that interacts (r < H_i or r < H_j, r > 0) with both kernel gradients evaluated one at a time by the
 /// scalar kernel (CubicSpline::evaluate), then the walls' and gravity's finish as in the driver.
@@ -114,32 +160,14 @@ template <class Method, int D>
 void brute_force_forces(ParticleSet<D>& p, const Box<D>& box, const std::vector<double>& volume_weight,
                         const MethodParameters& parameters) {
   const std::size_t n = p.position.size();
-  std::vector<ParticleFactors> factors(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const double y = p.pseudo_density[k];
-    factors[k] = {p.pressure[k] / (y * y), 1.0 / volume_weight[k], 1.0 / p.mass[k],
-                  1.0 / CubicSpline::support<D>(p.smoothing_length[k])};
-  }
+  const std::vector<ParticleFactors> factors = force_factors(p, volume_weight);
   const ForceView<D> view{p, volume_weight, factors, parameters};
   std::vector<ForceAcc<D>> sums(n);
   for (std::size_t i = 0; i < n; ++i) {
     ForceAcc<D>& acc = sums[i];
     acc.signal_velocity = 2.0 * p.sound_speed[i];
-    const KernelScale scale_i = CubicSpline::scale_from_inverse_support<D>(factors[i].inverse_support);
     for (std::size_t j = 0; j < n; ++j) {
-      const Vec<D> r_ij = box.separation(p.position[i], p.position[j]);
-      const double r = std::sqrt(r_ij.squaredNorm());
-      const KernelScale scale_j = CubicSpline::scale_from_inverse_support<D>(factors[j].inverse_support);
-      if (r == 0.0 || (r * scale_i.inverse_support >= 1.0 && r * scale_j.inverse_support >= 1.0)) continue;
-      PairGeom<D> g;
-      g.i = static_cast<Index>(i);
-      g.j = static_cast<Index>(j);
-      g.r_ij = r_ij;
-      g.r = r;
-      g.inverse_r = 1.0 / r;
-      g.grad_w_i = (CubicSpline::evaluate<D>(r, scale_i).dw_dr * g.inverse_r) * r_ij;
-      g.grad_w_j = (CubicSpline::evaluate<D>(r, scale_j).dw_dr * g.inverse_r) * r_ij;
-      Method::force_pair(view, g, acc);
+      if (const auto g = pair_geometry(p, box, factors, i, j)) Method::force_pair(view, *g, acc);
     }
   }
   for (std::size_t k = 0; k < n; ++k) {
@@ -158,46 +186,126 @@ TYPED_TEST(HydroTest, ForcePassEqualsABruteForceSumOverAllPairs) {
   constexpr int D = TypeParam::dim;
   const auto box = testing_support::periodic_unit_box<D>();
   const RunConfig config = diffusion_config();
-  auto p = start_of<Method>(box, config);
-  Hydro<Method, D, CubicSpline> hydro(p, box, config);
+  auto p = start_of<Method>(box, config, BoxSize::several_chunks);
+  using Driver = Hydro<Method, D, CubicSpline>;
+  if constexpr (D < 3) {
+    ASSERT_GT(p.size(), 2 * Driver::force_chunk);
+  }
+  Driver hydro(p, box, config);
   hydro.compute_density();
   move_particles(p, 0.02, 41u);  // lists kept from before the move: a pair's place in its list varies
   hydro.compute_density();
   ParticleSet<D> brute = p;
   hydro.compute_forces();
   brute_force_forces<Method, D>(brute, box, hydro.volume_weight(), hydro.parameters());
-  if constexpr (D < 3) {
-    // The lists are in ascending order, so the driver sums the same pairs in the same order and each pair's
-    // terms round alike in its vectorised loop: every field bit for bit. A missing, extra or reordered pair,
-    // or a gradient rounded otherwise, changes the last bits of some particle's sums.
-    EXPECT_EQ(testing_support::differing_fields(p, brute), std::vector<std::string>{});
-  } else {
-    // 3D sums in the order the cells are walked: equal to round-off. The bound is 1e-12 of the field's
-    // largest magnitude; a missing pair changes a sum by about 1/30 of a typical term.
-    const auto expect_close = [](const auto& driver, const auto& reference, const char* name) {
-      double scale = 0.0;
-      for (std::size_t k = 0; k < reference.size(); ++k) {
-        scale = std::max(scale, std::abs(static_cast<double>(reference[k])));
-      }
-      for (std::size_t k = 0; k < reference.size(); ++k) {
-        ASSERT_NEAR(driver[k], reference[k], 1e-12 * scale) << name << " of particle " << k;
-      }
-    };
-    for (int a = 0; a < D; ++a) {
-      std::vector<double> driver(p.size());
-      std::vector<double> reference(p.size());
-      for (std::size_t k = 0; k < driver.size(); ++k) {
-        driver[k] = p.acceleration[k][a];
-        reference[k] = brute.acceleration[k][a];
-      }
-      expect_close(driver, reference, "acceleration");
+  // The driver sums each particle's terms in another order (1D, 2D: those of the symmetric pairs with lower
+  // particles of its chunk first; 3D: in the order the cells are walked), so the sums agree to round-off.
+  // The bound is 1e-12 of the field's largest magnitude; a missing pair changes a sum by about 1/30 of a
+  // typical term, and a side of a symmetric pair left out by about as much.
+  const auto expect_close = [](const auto& driver, const auto& reference, const char* name) {
+    double scale = 0.0;
+    for (std::size_t k = 0; k < reference.size(); ++k) {
+      scale = std::max(scale, std::abs(static_cast<double>(reference[k])));
     }
-    expect_close(p.internal_energy_rate, brute.internal_energy_rate, "internal_energy_rate");
-    expect_close(p.pseudo_mass_rate, brute.pseudo_mass_rate, "pseudo_mass_rate");
-    expect_close(p.pseudo_density_rate, brute.pseudo_density_rate, "pseudo_density_rate");
-    expect_close(p.signal_velocity, brute.signal_velocity, "signal_velocity");
-    expect_close(p.diffusion_coefficient, brute.diffusion_coefficient, "diffusion_coefficient");
+    for (std::size_t k = 0; k < reference.size(); ++k) {
+      ASSERT_NEAR(driver[k], reference[k], 1e-12 * scale) << name << " of particle " << k;
+    }
+  };
+  for (int a = 0; a < D; ++a) {
+    std::vector<double> driver(p.size());
+    std::vector<double> reference(p.size());
+    for (std::size_t k = 0; k < driver.size(); ++k) {
+      driver[k] = p.acceleration[k][a];
+      reference[k] = brute.acceleration[k][a];
+    }
+    expect_close(driver, reference, "acceleration");
   }
+  expect_close(p.internal_energy_rate, brute.internal_energy_rate, "internal_energy_rate");
+  expect_close(p.pseudo_mass_rate, brute.pseudo_mass_rate, "pseudo_mass_rate");
+  expect_close(p.pseudo_density_rate, brute.pseudo_density_rate, "pseudo_density_rate");
+  // Maxima do not depend on the order: exact.
+  EXPECT_EQ(p.signal_velocity, brute.signal_velocity);
+  EXPECT_EQ(p.diffusion_coefficient, brute.diffusion_coefficient);
+}
+
+TYPED_TEST(HydroTest, PassesGiveTheSameBitsForAnyNumberOfThreads) {
+  using Method = typename TypeParam::Type;
+  constexpr int D = TypeParam::dim;
+  const auto box = testing_support::periodic_unit_box<D>();
+  const RunConfig config = diffusion_config();
+  const ParticleSet<D> start = start_of<Method>(box, config, BoxSize::several_chunks);
+  const int threads_before = omp_get_max_threads();
+  // The chunks of the force pass are fixed, not one per thread, so any thread count sums alike.
+  std::vector<ParticleSet<D>> results;
+  for (const int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    ParticleSet<D> p = start;
+    Hydro<Method, D, CubicSpline> hydro(p, box, config);
+    hydro.compute_density();
+    hydro.compute_forces();
+    results.push_back(std::move(p));
+  }
+  omp_set_num_threads(threads_before);
+  EXPECT_EQ(testing_support::differing_fields(results[0], results[1]), std::vector<std::string>{});
+  EXPECT_EQ(testing_support::differing_fields(results[0], results[2]), std::vector<std::string>{});
+}
+
+/// Every field of two accumulators, for bitwise comparison.
+template <int D>
+std::vector<double> fields_of(const ForceAcc<D>& acc) {
+  std::vector<double> values(acc.acceleration.data(), acc.acceleration.data() + D);
+  values.insert(values.end(), {acc.du_dt, acc.pseudo_mass_rate, acc.pseudo_density_rate, acc.signal_velocity,
+                               acc.diffusion_coefficient});
+  return values;
+}
+
+TYPED_TEST(HydroTest, SymmetricPairTermsAreEachSidesTermsBitForBit) {
+  using Method = typename TypeParam::Type;
+  constexpr int D = TypeParam::dim;
+  const auto box = testing_support::periodic_unit_box<D>();
+  const RunConfig config = diffusion_config();
+  auto p = start_of<Method>(box, config, BoxSize::several_chunks);
+  Hydro<Method, D, CubicSpline> hydro(p, box, config);
+  hydro.compute_density();
+  const std::vector<ParticleFactors> factors = force_factors(p, hydro.volume_weight());
+  const ForceView<D> view{p, hydro.volume_weight(), factors, hydro.parameters()};
+  // Pairs of the first particles with every other. force_pair_both must give each side bit for bit what
+  // force_pair gives for that side's geometry, the mirrored pair for j (the driver then differs from a
+  // gathering pass only in the order of its sums). Accumulators start non-zero, as in the driver.
+  // The mirrored geometry must be j's own: separation and distance exactly; the gradients to 1e-15
+  // relative, because this test's scalar kernel evaluations themselves were seen to round one bit apart
+  // from one build of it to the next (a gradient of the wrong particle's h would differ by the h ratio).
+  std::size_t checked = 0;
+  for (std::size_t i = 0; i < 50; ++i) {
+    for (std::size_t j = i + 1; j < p.position.size(); ++j) {
+      const auto g = pair_geometry(p, box, factors, i, j);
+      if (!g) continue;
+      const auto g_from_j = pair_geometry(p, box, factors, j, i);
+      ASSERT_TRUE(g_from_j.has_value());
+      const PairGeom<D> m = mirrored(*g);
+      ASSERT_EQ(std::tie(m.i, m.j, m.r, m.inverse_r),
+                std::tie(g_from_j->i, g_from_j->j, g_from_j->r, g_from_j->inverse_r));
+      ASSERT_TRUE(m.r_ij == g_from_j->r_ij) << "pair " << i << ", " << j;
+      for (int a = 0; a < D; ++a) {
+        ASSERT_NEAR(m.grad_w_i[a], g_from_j->grad_w_i[a], 1e-15 * g_from_j->grad_w_i.norm());
+        ASSERT_NEAR(m.grad_w_j[a], g_from_j->grad_w_j[a], 1e-15 * g_from_j->grad_w_j.norm());
+      }
+      ForceAcc<D> both_i;
+      both_i.acceleration.setConstant(0.25);
+      both_i.du_dt = -0.5;
+      both_i.signal_velocity = 0.1;
+      ForceAcc<D> both_j = both_i;
+      ForceAcc<D> each_i = both_i;
+      ForceAcc<D> each_j = both_i;
+      force_pair_both<Method>(view, *g, both_i, both_j);
+      Method::force_pair(view, *g, each_i);
+      Method::force_pair(view, m, each_j);
+      ASSERT_EQ(fields_of(both_i), fields_of(each_i)) << "i's side of pair " << i << ", " << j;
+      ASSERT_EQ(fields_of(both_j), fields_of(each_j)) << "j's side of pair " << i << ", " << j;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 50u);  // at least one neighbour per particle (1D: two)
 }
 
 }  // namespace

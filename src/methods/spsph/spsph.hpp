@@ -38,6 +38,23 @@ struct Spsph {
   static void force_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
     general_volume::pressure_pair(view, g, acc);
     viscosity::viscosity_pair(view, g, acc);
+    pseudo_density_pair(view, g, acc);
+  }
+
+  /// force_pair for i and for j at once (the symmetric force pass).
+  template <int Dim>
+  static void force_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
+                                   ForceAcc<Dim>& acc_j) {
+    general_volume::pressure_pair_symmetric(view, g, acc_i, acc_j);
+    viscosity::viscosity_pair_symmetric(view, g, acc_i, acc_j);
+    pseudo_density_pair(view, g, acc_i);
+    pseudo_density_pair(view, mirrored(g), acc_j);
+  }
+
+ private:
+  /// The rates of y (integrated variant) and Z of one pair, and the diffusion coefficient.
+  template <int Dim>
+  static void pseudo_density_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
     const auto& prm = view.parameters;
     const bool integrated = prm.spsph_variant == MethodParameters::SpsphVariant::integrated;
     if (integrated) acc.pseudo_density_rate += general_volume::continuity_pair(view, g);

@@ -29,6 +29,14 @@ struct Ssph {
     general_volume::pressure_pair(view, g, acc);
     viscosity::viscosity_pair(view, g, acc);
   }
+
+  /// force_pair for i and for j at once (the symmetric force pass).
+  template <int Dim>
+  static void force_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
+                                   ForceAcc<Dim>& acc_j) {
+    general_volume::pressure_pair_symmetric(view, g, acc_i, acc_j);
+    viscosity::viscosity_pair_symmetric(view, g, acc_i, acc_j);
+  }
 };
 
 }  // namespace spsph
