@@ -258,7 +258,8 @@ class Hydro {
         const Index end = std::min(n, begin + force_chunk);
         // What the chunk's particles receive from pairs evaluated on the lower side (symmetric pairs).
         std::vector<ForceAcc<Dim>>& received = scratch.received;
-        received.assign(static_cast<std::size_t>(end - begin), ForceAcc<Dim>());
+        if constexpr (keeps_candidates)
+          received.assign(static_cast<std::size_t>(end - begin), ForceAcc<Dim>());
         for (Index i = begin; i < end; ++i) {
           const auto k = static_cast<std::size_t>(i);
           const InteractingPairs counts = interacting_pairs(i, begin, end, scratch);
@@ -280,16 +281,13 @@ class Hydro {
               Method::force_pair(view, g, acc);
             }
           }
-          const ForceAcc<Dim>& from_lower = received[static_cast<std::size_t>(i - begin)];
-          p_.acceleration[k] = from_lower.acceleration + acc.acceleration;
-          p_.internal_energy_rate[k] = from_lower.du_dt + acc.du_dt;
-          if (has_pseudo_mass_rate)
-            p_.pseudo_mass_rate[k] = from_lower.pseudo_mass_rate + acc.pseudo_mass_rate;
-          if (has_pseudo_density_rate) {
-            p_.pseudo_density_rate[k] = from_lower.pseudo_density_rate + acc.pseudo_density_rate;
-          }
-          p_.signal_velocity[k] = std::max(from_lower.signal_velocity, acc.signal_velocity);
-          p_.diffusion_coefficient[k] = std::max(from_lower.diffusion_coefficient, acc.diffusion_coefficient);
+          if constexpr (keeps_candidates) acc = merged(received[static_cast<std::size_t>(i - begin)], acc);
+          p_.acceleration[k] = acc.acceleration;
+          p_.internal_energy_rate[k] = acc.du_dt;
+          if (has_pseudo_mass_rate) p_.pseudo_mass_rate[k] = acc.pseudo_mass_rate;
+          if (has_pseudo_density_rate) p_.pseudo_density_rate[k] = acc.pseudo_density_rate;
+          p_.signal_velocity[k] = acc.signal_velocity;
+          p_.diffusion_coefficient[k] = acc.diffusion_coefficient;
         }
       }
     }
@@ -460,6 +458,18 @@ class Hydro {
       scratch.dw_dh.resize(scratch.list.index.size());
       scratch.gradient.resize(scratch.list.index.size());
     }
+  }
+
+  /// A particle's sums: what it received from the symmetric pairs of lower particles, then its own.
+  static ForceAcc<Dim> merged(const ForceAcc<Dim>& from_lower, const ForceAcc<Dim>& own) {
+    ForceAcc<Dim> sum;
+    sum.acceleration = from_lower.acceleration + own.acceleration;
+    sum.du_dt = from_lower.du_dt + own.du_dt;
+    sum.pseudo_mass_rate = from_lower.pseudo_mass_rate + own.pseudo_mass_rate;
+    sum.pseudo_density_rate = from_lower.pseudo_density_rate + own.pseudo_density_rate;
+    sum.signal_velocity = std::max(from_lower.signal_velocity, own.signal_velocity);
+    sum.diffusion_coefficient = std::max(from_lower.diffusion_coefficient, own.diffusion_coefficient);
+    return sum;
   }
 
   /// How interacting_pairs split a particle's pairs: [symmetric_begin, symmetric_end) are evaluated for
