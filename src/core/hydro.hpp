@@ -1,7 +1,8 @@
 // The generic driver of the SPH passes, templated on method, dimension and kernel: the density pass
 // (smoothing length by Newton-Raphson with bisection fallback, then the method's end step) and the force
 // pass (the method's pair function over all neighbours). Loops gather over j for each i, so they are
-// race-free and deterministic for any thread count. In 1D and 2D each particle keeps a list of its
+// race-free and deterministic for any thread count; the force pass, in 1D and 2D, evaluates a pair within a
+// fixed chunk of particles once for both (see compute_forces). In 1D and 2D each particle keeps a list of its
 // candidates (every j within the larger of its own and j's reach, its support with a skin; ascending j)
 // that both passes walk, over steps, until a move or a growth of h could leave a list incomplete or the
 // particles are re-sorted (Verlet lists).
@@ -229,7 +230,10 @@ class Hydro {
     throw InstabilityError("smoothing length iteration did not converge within 8 neighbour-grid rebuilds");
   }
 
-  /// Force pass: accelerations, du/dt, dZ/dt, dy/dt, signal velocities and diffusion coefficients.
+  /// Force pass: accelerations, du/dt, dZ/dt, dy/dt, signal velocities and diffusion coefficients. Chunks of
+  /// force_chunk consecutive particles are one thread's work each; in 1D and 2D a pair of particles of the
+  /// same chunk is evaluated once, on its lower side, for both (force_pair_both), j's terms added to the
+  /// chunk's accumulators, and a particle's sums are those accumulators plus its own pairs' terms.
   void compute_forces() {
     const Index n = p_.size();
     if constexpr (keeps_candidates) {
