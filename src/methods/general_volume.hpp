@@ -27,31 +27,12 @@ inline double velocity_curl(const DensityAcc<Dim>& s) {
   return s.curl_sum.norm() / s.weighted_density;
 }
 
-/// Pressure force and compressional heating of one pair:
+/// Pressure force and compressional heating of one pair, for i and for j at once:
 ///   m_i dv_i/dt = -sum_j x_i x_j [f_ij P_i/y_i^2 grad_i W(h_i) + f_ji P_j/y_j^2 grad_i W(h_j)]
 ///   m_i du_i/dt =  sum_j x_i x_j f_ij (P_i/y_i^2) v_ij . grad_i W(h_i)        (Hopkins 2013, general x)
-/// For SPSPH this is the seed's eq. (10) with its matching energy equation (METHOD.md section 2).
-template <int Dim>
-inline void pressure_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
-  const auto& p = view.particles;
-  const auto i = static_cast<std::size_t>(g.i);
-  const auto j = static_cast<std::size_t>(g.j);
-  const ParticleFactors& factors_i = view.factors[i];
-  const ParticleFactors& factors_j = view.factors[j];
-  const double x_i = view.volume_weight[i];
-  const double x_j = view.volume_weight[j];
-  const double f_ij = view.parameters.grad_h ? 1.0 - p.grad_h_term[i] * factors_j.inverse_volume_weight : 1.0;
-  const double f_ji = view.parameters.grad_h ? 1.0 - p.grad_h_term[j] * factors_i.inverse_volume_weight : 1.0;
-  const double term_i = f_ij * factors_i.pressure_term;
-  const double term_j = f_ji * factors_j.pressure_term;
-  const double inv_m_i = factors_i.inverse_mass;
-  acc.acceleration -= (x_i * x_j * inv_m_i) * (term_i * g.grad_w_i + term_j * g.grad_w_j);
-  const Vec<Dim> v_ij = p.velocity[i] - p.velocity[j];
-  acc.du_dt += x_i * x_j * inv_m_i * term_i * v_ij.dot(g.grad_w_i);
-}
-
-/// pressure_pair for i and for j at once (j's terms from the mirrored pair, bit for bit: the sum
-/// term_i grad_i W(h_i) + term_j grad_i W(h_j) and v_ij are common to both, with the opposite sign).
+/// For SPSPH this is the seed's eq. (10) with its matching energy equation (METHOD.md section 2). j's terms
+/// are bit for bit those of the mirrored pair: the sum term_i grad_i W(h_i) + term_j grad_i W(h_j) and v_ij
+/// are common to both sides, with the opposite sign.
 template <int Dim>
 inline void pressure_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
                                     ForceAcc<Dim>& acc_j) {
@@ -73,6 +54,14 @@ inline void pressure_pair_symmetric(const ForceView<Dim>& view, const PairGeom<D
   const Vec<Dim> v_ij = p.velocity[i] - p.velocity[j];
   acc_i.du_dt += x_ij * factors_i.inverse_mass * term_i * v_ij.dot(g.grad_w_i);
   acc_j.du_dt += x_ij * factors_j.inverse_mass * term_j * v_ij.dot(g.grad_w_j);
+}
+
+/// pressure_pair_symmetric for i alone (j's terms go to a local that nothing reads, so the compiler drops
+/// their arithmetic).
+template <int Dim>
+inline void pressure_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
+  ForceAcc<Dim> discarded;
+  pressure_pair_symmetric(view, g, acc, discarded);
 }
 
 /// Continuity equation in the general volume element, for the integrated pseudo-density:

@@ -66,31 +66,9 @@ void start_alpha(Particles& p) {
 /// Pi_ij = -1/2 alpha B_ij v_sig mu_ij / rho_ij, mu_ij = min(v_ij . r^_ij, 0), v_sig = c_i + c_j - beta
 /// mu_ij; dv_i/dt -= sum_j m_j Pi_ij gradW_ij, du_i/dt += 1/2 sum_j m_j Pi_ij v_ij . gradW_ij, with the mean
 /// gradient (Monaghan 1997, J. Comput. Phys. 136, 298, in the SWIFT form of REFERENCES.md "Dissipation");
-/// with the time-dependent switch alpha B_ij = (alpha_i B_i + alpha_j B_j) / 2 (SWIFT SPHENIX)
-template <int Dim>
-inline void viscosity_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
-  const auto& p = view.particles;
-  const auto i = static_cast<std::size_t>(g.i);
-  const auto j = static_cast<std::size_t>(g.j);
-  const Vec<Dim> v_ij = p.velocity[i] - p.velocity[j];
-  const double mu_ij = std::min(v_ij.dot(g.r_ij) * g.inverse_r, 0.0);
-  const double v_sig = p.sound_speed[i] + p.sound_speed[j] - view.parameters.viscosity_beta * mu_ij;
-  acc.signal_velocity = std::max(acc.signal_velocity, v_sig);
-  // No branch on mu_ij < 0: a receding pair has mu_ij = 0, hence pi_ij = 0 and adds exactly nothing,
-  // and the loop avoids a mispredicted jump on half of the pairs.
-  const double alpha_ij =
-      view.parameters.time_dependent_alpha
-          ? 0.5 * (p.viscosity_alpha[i] * p.balsara[i] + p.viscosity_alpha[j] * p.balsara[j])
-          : view.parameters.viscosity_alpha * 0.5 * (p.balsara[i] + p.balsara[j]);
-  const double rho_ij = 0.5 * (p.density[i] + p.density[j]);
-  const double pi_ij = -0.5 * alpha_ij * v_sig * mu_ij / rho_ij;
-  const Vec<Dim> grad_w_mean = 0.5 * (g.grad_w_i + g.grad_w_j);
-  acc.acceleration -= p.mass[j] * pi_ij * grad_w_mean;
-  acc.du_dt += 0.5 * p.mass[j] * pi_ij * v_ij.dot(grad_w_mean);
-}
-
-/// viscosity_pair for i and for j at once (j's terms from the mirrored pair, bit for bit: mu_ij, v_sig and
-/// Pi_ij are symmetric, the mean gradient changes sign).
+/// with the time-dependent switch alpha B_ij = (alpha_i B_i + alpha_j B_j) / 2 (SWIFT SPHENIX). For i and for
+/// j at once: j's terms are bit for bit those of the mirrored pair (mu_ij, v_sig and Pi_ij are symmetric, the
+/// mean gradient changes sign).
 template <int Dim>
 inline void viscosity_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
                                      ForceAcc<Dim>& acc_j) {
@@ -102,6 +80,8 @@ inline void viscosity_pair_symmetric(const ForceView<Dim>& view, const PairGeom<
   const double v_sig = p.sound_speed[i] + p.sound_speed[j] - view.parameters.viscosity_beta * mu_ij;
   acc_i.signal_velocity = std::max(acc_i.signal_velocity, v_sig);
   acc_j.signal_velocity = std::max(acc_j.signal_velocity, v_sig);
+  // No branch on mu_ij < 0: a receding pair has mu_ij = 0, hence pi_ij = 0 and adds exactly nothing,
+  // and the loop avoids a mispredicted jump on half of the pairs.
   const double alpha_ij =
       view.parameters.time_dependent_alpha
           ? 0.5 * (p.viscosity_alpha[i] * p.balsara[i] + p.viscosity_alpha[j] * p.balsara[j])
@@ -114,6 +94,14 @@ inline void viscosity_pair_symmetric(const ForceView<Dim>& view, const PairGeom<
   const double work = v_ij.dot(grad_w_mean);
   acc_i.du_dt += 0.5 * p.mass[j] * pi_ij * work;
   acc_j.du_dt += 0.5 * p.mass[i] * pi_ij * work;
+}
+
+/// viscosity_pair_symmetric for i alone (j's terms go to a local that nothing reads, so the compiler drops
+/// their arithmetic).
+template <int Dim>
+inline void viscosity_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
+  ForceAcc<Dim> discarded;
+  viscosity_pair_symmetric(view, g, acc, discarded);
 }
 
 }  // namespace spsph::viscosity
