@@ -351,8 +351,12 @@ class Simulation {
     namespace fs = std::filesystem;
     auto& state = data_.state;
     const fs::path dir(options_.output_directory);
+    // Runs with walls also write particle_kind (0 fluid, 1 wall), so that a view can hide the walls, which
+    // share the liquid's material.
+    std::vector<std::string_view> fields = Method::output_fields();
+    if (data_.particles.has_walls()) fields.push_back("particle_kind");
     io::write_vtu_frame((dir / io::frame_file_name(state.next_frame)).string(), data_.particles, state.time,
-                        Method::output_fields());
+                        fields);
     state.frame_times.resize(static_cast<std::size_t>(state.next_frame));
     state.frame_times.push_back(state.time);
     ++state.next_frame;

@@ -66,6 +66,12 @@ struct ParticleSet {
 
   [[nodiscard]] Index size() const { return static_cast<Index>(position.size()); }
   [[nodiscard]] bool is_wall(std::size_t k) const { return particle_kind[k] == wall_particle; }
+  [[nodiscard]] bool has_walls() const {
+    for (std::size_t k = 0; k < particle_kind.size(); ++k) {
+      if (is_wall(k)) return true;
+    }
+    return false;
+  }
 
   /// Calls f(field) for every per-particle array, in a fixed order (used by resize and reorder).
   template <class F>
@@ -106,9 +112,7 @@ struct ParticleSet {
         field.resize(n, Field::value_type::Zero());
       }
     };
-    bool has_walls = false;
-    for (std::size_t k = 0; k < particle_kind.size() && !has_walls; ++k) has_walls = is_wall(k);
-    size_if(has_walls, wall_velocity);
+    size_if(has_walls(), wall_velocity);
     size_if(uses_pseudo_mass_rate, pseudo_mass_rate);
     size_if(uses_pseudo_density_rate, pseudo_density_rate);
     size_if(uses_viscosity_alpha, viscosity_alpha);

@@ -34,9 +34,10 @@
 namespace spsph::io {
 namespace {
 
-constexpr std::array<std::string_view, 12> point_data_names{
-    "density",        "pressure",    "internal_energy", "velocity",    "mass",        "smoothing_length",
-    "pseudo_density", "pseudo_mass", "material_id",     "particle_id", "sound_speed", "neighbour_count"};
+constexpr std::array<std::string_view, 13> point_data_names{
+    "density",          "pressure",        "internal_energy", "velocity",    "mass",
+    "smoothing_length", "pseudo_density",  "pseudo_mass",     "material_id", "particle_id",
+    "sound_speed",      "neighbour_count", "particle_kind"};
 
 /// zlib level 1: about 2x faster than level 5 for 2 % larger files (ENVIRONMENT.md, 100k particles).
 constexpr int compression_level = 1;
@@ -104,6 +105,7 @@ vtkSmartPointer<vtkAbstractArray> point_data_array(std::string_view name, const 
   if (name == "particle_id") return scalar_array<vtkTypeInt64Array>(name, p.particle_id, n);
   if (name == "sound_speed") return scalar_array<vtkDoubleArray>(name, p.sound_speed, n);
   if (name == "neighbour_count") return scalar_array<vtkIntArray>(name, p.neighbour_count, n);
+  if (name == "particle_kind") return scalar_array<vtkIntArray>(name, p.particle_kind, n);
   std::string valid;
   for (const auto known : point_data_names) valid += (valid.empty() ? "" : ", ") + std::string(known);
   throw std::invalid_argument("write_vtu_frame: unknown field '" + std::string(name) +

@@ -27,8 +27,9 @@ using test::read_text;
 using test::ScratchDirectory;
 
 const std::vector<std::string_view> all_fields{
-    "density",        "pressure",    "internal_energy", "velocity",    "mass",        "smoothing_length",
-    "pseudo_density", "pseudo_mass", "material_id",     "particle_id", "sound_speed", "neighbour_count"};
+    "density",          "pressure",        "internal_energy", "velocity",    "mass",
+    "smoothing_length", "pseudo_density",  "pseudo_mass",     "material_id", "particle_id",
+    "sound_speed",      "neighbour_count", "particle_kind"};
 
 vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const std::string& path) {
   auto reader = vtkSmartPointer<vtkXMLUnstructuredGridReader>::New();
@@ -37,9 +38,12 @@ vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const std::string& path) {
   return reader->GetOutput();
 }
 
+/// Random particles, every third a wall (so that particle_kind is not all zero).
 ParticleSet<2> sample_particles() {
   Box<2> box;
-  return test::random_particles<2>(37, box, 7);
+  auto p = test::random_particles<2>(37, box, 7);
+  for (std::size_t k = 0; k < p.particle_kind.size(); k += 3) p.particle_kind[k] = wall_particle;
+  return p;
 }
 
 /// Component c of particle i of a one- or three-component array.
@@ -98,13 +102,16 @@ TEST(VtuFrame, ReadsBackWithEveryFieldPointsVerticesAndTime) {
   vtkDataArray* material = point_data->GetArray("material_id");
   vtkDataArray* id = point_data->GetArray("particle_id");
   vtkDataArray* neighbours = point_data->GetArray("neighbour_count");
-  ASSERT_TRUE(material != nullptr && id != nullptr && neighbours != nullptr);
+  vtkDataArray* kind = point_data->GetArray("particle_kind");
+  ASSERT_TRUE(material != nullptr && id != nullptr && neighbours != nullptr && kind != nullptr);
   EXPECT_EQ(material->GetDataType(), VTK_INT);
   EXPECT_EQ(neighbours->GetDataType(), VTK_INT);
+  EXPECT_EQ(kind->GetDataType(), VTK_INT);
   EXPECT_EQ(id->GetDataTypeSize(), 8);
   for (std::size_t i = 0; i < n; ++i) {
     EXPECT_EQ(material->GetTuple1(static_cast<vtkIdType>(i)), particles.material_id[i]);
     EXPECT_EQ(neighbours->GetTuple1(static_cast<vtkIdType>(i)), particles.neighbour_count[i]);
+    EXPECT_EQ(kind->GetTuple1(static_cast<vtkIdType>(i)), particles.particle_kind[i]);
     // Ids above 2^53 do not fit a double: compare the integer value.
     EXPECT_EQ(id->GetVariantValue(static_cast<vtkIdType>(i)).ToTypeInt64(), particles.particle_id[i]);
   }

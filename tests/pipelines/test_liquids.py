@@ -10,8 +10,9 @@ import os
 import numpy as np
 import pytest
 
-from spsph import solver
+from spsph import frames, solver
 from spsph.analysis import liquids
+from spsph.scene import build_particles, load_scene
 
 pytestmark = pytest.mark.skipif(solver.SOLVER_ENVIRONMENT not in os.environ, reason="needs the built solver")
 
@@ -126,3 +127,20 @@ def test_drop_measures_are_exact_for_monaghans_ellipse():
     assert measured == pytest.approx(pressure_reference, rel=1e-12)
     wide = liquids.Frames(fr.first, frame(1.01 * a, 1.0 / a, exact["pressure"]), 0.0076, fr.region_of)
     assert liquids.elliptical_drop_metric(wide, {})[1] / reference == pytest.approx(1.01, rel=1e-12)
+
+
+def test_wall_runs_write_particle_kind(matrix):
+    # A run with walls writes particle_kind, 1 for exactly the scene's wall particles (their regions are named
+    # "wall:..."), so that a view can hide the walls, which share the liquid's material.
+    root, _ = matrix
+    run_dir = root / "dam_break_vacuum" / "wcsph"
+    entries = frames.read_pvd(run_dir)
+    frame = frames.read_frame(entries[-1].path)
+    assert "particle_kind" in frame
+    case = next(c for c in liquids.TEST_CASES if c.name == "dam_break_vacuum")
+    scene = load_scene(run_dir / "dam_break.toml").with_overrides({**case.overrides, "method.name": "wcsph"})
+    particles = build_particles(scene, report=lambda _: None)
+    wall_ids = {int(pid) for pid, rid in zip(particles.particle_id, particles.region_id)
+                if particles.region_names[int(rid)].startswith("wall:")}
+    expected = np.array([1 if int(pid) in wall_ids else 0 for pid in frame["particle_id"]])
+    assert wall_ids and np.array_equal(frame["particle_kind"], expected)
