@@ -250,7 +250,7 @@ TYPED_TEST(HydroTest, PassesGiveTheSameBitsForAnyNumberOfThreads) {
   EXPECT_EQ(testing_support::differing_fields(results[0], results[2]), std::vector<std::string>{});
 }
 
-/// Every field of two accumulators, for bitwise comparison.
+/// Every field of an accumulator, for bitwise comparison.
 template <int D>
 std::vector<double> fields_of(const ForceAcc<D>& acc) {
   std::vector<double> values(acc.acceleration.data(), acc.acceleration.data() + D);
