@@ -262,8 +262,9 @@ class Hydro {
         const Index end = std::min(n, begin + force_chunk);
         // What the chunk's particles receive from pairs evaluated on the lower side (symmetric pairs).
         std::vector<ForceAcc<Dim>>& received = scratch.received;
-        if constexpr (keeps_candidates)
+        if constexpr (keeps_candidates) {
           received.assign(static_cast<std::size_t>(end - begin), ForceAcc<Dim>());
+        }
         for (Index i = begin; i < end; ++i) {
           const auto k = static_cast<std::size_t>(i);
           const InteractingPairs counts = interacting_pairs(i, begin, end, scratch);
@@ -335,8 +336,8 @@ class Hydro {
     std::vector<double> inverse_distance;   // 1 / r_ij
     std::vector<double> gradient_i;         // dW(r_ij, h_i)/dr / r_ij: grad_i W(h_i) = gradient_i r_ij
     std::vector<double> gradient_j;         // dW(r_ij, h_j)/dr / r_ij
-    std::vector<ForceAcc<Dim>>
-        received;  // per particle of the chunk, from its symmetric pairs with lower ones
+    // Per particle of the chunk: what it received from the symmetric pairs of lower particles (1D, 2D).
+    std::vector<ForceAcc<Dim>> received;
     /// Makes room for `extra` more pairs beyond pairs.size.
     void reserve_more(std::size_t extra) {
       pairs.reserve_more(extra);
@@ -519,8 +520,9 @@ class Hydro {
       scratch.reserve_more(list.size());
       const Vec<Dim>& r_i = p_.position[k];
       const auto keep_range = [&](auto from, auto to) {
-        for (auto m = from; m != to; ++m)
+        for (auto m = from; m != to; ++m) {
           keep(Index{*m}, box_.separation(r_i, p_.position[static_cast<std::size_t>(*m)]));
+        }
       };
       // The three bounds by counting (branch-free over a short list, where a binary search mispredicts).
       std::ptrdiff_t below_begin = 0;
