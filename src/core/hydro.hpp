@@ -278,8 +278,9 @@ class Hydro {
             for (int a = 0; a < Dim; ++a) g.r_ij[a] = pairs.separation[a][m];
             g.r = pairs.distance[m];
             g.inverse_r = scratch.inverse_distance[m];
-            g.grad_w_i = scratch.gradient_i[m] * g.r_ij;
-            g.grad_w_j = scratch.gradient_j[m] * g.r_ij;
+            g.gradient_i = scratch.gradient_i[m];
+            g.gradient_j = scratch.gradient_j[m];
+            g.v_dot_r = (p_.velocity[k] - p_.velocity[static_cast<std::size_t>(g.j)]).dot(g.r_ij);
             if (m >= counts.symmetric_begin && m < counts.symmetric_end) {
               force_pair_both<Method>(view, g, acc, received[static_cast<std::size_t>(g.j - begin)]);
             } else {

@@ -30,9 +30,10 @@ inline double velocity_curl(const DensityAcc<Dim>& s) {
 /// Pressure force and compressional heating of one pair, for i and for j at once:
 ///   m_i dv_i/dt = -sum_j x_i x_j [f_ij P_i/y_i^2 grad_i W(h_i) + f_ji P_j/y_j^2 grad_i W(h_j)]
 ///   m_i du_i/dt =  sum_j x_i x_j f_ij (P_i/y_i^2) v_ij . grad_i W(h_i)        (Hopkins 2013, general x)
-/// For SPSPH this is the seed's eq. (10) with its matching energy equation (METHOD.md section 2). j's terms
-/// are bit for bit those of the mirrored pair: the sum term_i grad_i W(h_i) + term_j grad_i W(h_j) and v_ij
-/// are common to both sides, with the opposite sign.
+/// For SPSPH this is the seed's eq. (10) with its matching energy equation (METHOD.md section 2). The kernels
+/// are radial, grad_i W(h) = gradient r_ij, so the force is radial_force r_ij with radial_force = term_i
+/// gradient_i + term_j gradient_j, and v_ij . grad_i W(h) = gradient v_ij . r_ij. j's terms are bit for bit
+/// those of the mirrored pair: radial_force and v_ij . r_ij are common to both sides.
 template <int Dim>
 inline void pressure_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
                                     ForceAcc<Dim>& acc_j) {
@@ -48,12 +49,13 @@ inline void pressure_pair_symmetric(const ForceView<Dim>& view, const PairGeom<D
   const double term_i = f_ij * factors_i.pressure_term;
   const double term_j = f_ji * factors_j.pressure_term;
   const double x_ij = x_i * x_j;
-  const Vec<Dim> force = term_i * g.grad_w_i + term_j * g.grad_w_j;
-  acc_i.acceleration -= (x_ij * factors_i.inverse_mass) * force;
-  acc_j.acceleration += (x_ij * factors_j.inverse_mass) * force;
-  const Vec<Dim> v_ij = p.velocity[i] - p.velocity[j];
-  acc_i.du_dt += x_ij * factors_i.inverse_mass * term_i * v_ij.dot(g.grad_w_i);
-  acc_j.du_dt += x_ij * factors_j.inverse_mass * term_j * v_ij.dot(g.grad_w_j);
+  const double weight_i = x_ij * factors_i.inverse_mass;
+  const double weight_j = x_ij * factors_j.inverse_mass;
+  const double radial_force = term_i * g.gradient_i + term_j * g.gradient_j;
+  acc_i.acceleration -= (weight_i * radial_force) * g.r_ij;
+  acc_j.acceleration += (weight_j * radial_force) * g.r_ij;
+  acc_i.du_dt += weight_i * term_i * g.gradient_i * g.v_dot_r;
+  acc_j.du_dt += weight_j * term_j * g.gradient_j * g.v_dot_r;
 }
 
 /// pressure_pair_symmetric for i alone (j's terms go to a local that nothing reads, so the compiler drops
@@ -71,7 +73,7 @@ template <int Dim>
 inline double continuity_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g) {
   const auto& p = view.particles;
   const Vec<Dim> v_ij = p.velocity[static_cast<std::size_t>(g.i)] - p.velocity[static_cast<std::size_t>(g.j)];
-  return view.volume_weight[static_cast<std::size_t>(g.j)] * v_ij.dot(g.grad_w_i);
+  return view.volume_weight[static_cast<std::size_t>(g.j)] * v_ij.dot(g.grad_w_i());
 }
 
 }  // namespace spsph::general_volume

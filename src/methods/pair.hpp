@@ -10,21 +10,26 @@
 
 namespace spsph {
 
-/// Geometry of one interacting pair, computed once by the driver.
+/// Geometry of one interacting pair and its approach rate v_ij . r_ij, computed once by the driver.
 template <int Dim>
 struct PairGeom {
   Index i = 0;
   Index j = 0;
-  Vec<Dim> r_ij = Vec<Dim>::Zero();      // r_i - r_j (minimum image)
-  double r = 0.0;                        // |r_ij| > 0
-  double inverse_r = 0.0;                // 1 / |r_ij|
-  Vec<Dim> grad_w_i = Vec<Dim>::Zero();  // grad_i W(r_ij, h_i)
-  Vec<Dim> grad_w_j = Vec<Dim>::Zero();  // grad_i W(r_ij, h_j)
+  Vec<Dim> r_ij = Vec<Dim>::Zero();  // r_i - r_j (minimum image)
+  double r = 0.0;                    // |r_ij| > 0
+  double inverse_r = 0.0;            // 1 / |r_ij|
+  double gradient_i = 0.0;           // dW(r, h_i)/dr / r
+  double gradient_j = 0.0;           // dW(r, h_j)/dr / r
+  double v_dot_r = 0.0;              // (v_i - v_j) . r_ij, the same seen from j
+  /// grad_i W(r_ij, h_i) = gradient_i r_ij: the kernels are radial.
+  Vec<Dim> grad_w_i() const { return gradient_i * r_ij; }
+  /// grad_i W(r_ij, h_j) = gradient_j r_ij
+  Vec<Dim> grad_w_j() const { return gradient_j * r_ij; }
 };
 
-/// The same pair seen from j: r_ji = -r_ij, grad_j W(r_ji, h_j) = -grad_i W(r_ij, h_j) and grad_j W(r_ji,
-/// h_i) = -grad_i W(r_ij, h_i). Every value is an exact negation, so a pair function gives j's terms bit for
-/// bit as a pass gathering from j's side would.
+/// The same pair seen from j: r_ji = -r_ij (an exact negation) and the radial factors swapped, so that
+/// grad_j W(r_ji, h_j) = gradient_j r_ji. A pair function then gives j's terms bit for bit as a pass
+/// gathering from j's side would.
 template <int Dim>
 inline PairGeom<Dim> mirrored(const PairGeom<Dim>& g) {
   PairGeom<Dim> m;
@@ -33,8 +38,9 @@ inline PairGeom<Dim> mirrored(const PairGeom<Dim>& g) {
   m.r_ij = -g.r_ij;
   m.r = g.r;
   m.inverse_r = g.inverse_r;
-  m.grad_w_i = -g.grad_w_j;
-  m.grad_w_j = -g.grad_w_i;
+  m.gradient_i = g.gradient_j;
+  m.gradient_j = g.gradient_i;
+  m.v_dot_r = g.v_dot_r;
   return m;
 }
 

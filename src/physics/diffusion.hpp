@@ -22,7 +22,7 @@ inline double laplacian_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g,
   const auto i = static_cast<std::size_t>(g.i);
   const auto j = static_cast<std::size_t>(g.j);
   const double h_ij = 0.5 * (p.smoothing_length[i] + p.smoothing_length[j]);
-  const Vec<Dim> grad_w_mean = 0.5 * (g.grad_w_i + g.grad_w_j);
+  const Vec<Dim> grad_w_mean = 0.5 * (g.grad_w_i() + g.grad_w_j());
   const double f_ij = g.r_ij.dot(grad_w_mean) / (g.r * g.r + 0.01 * h_ij * h_ij);
   const double y_i = p.pseudo_density[i];
   const double y_j = p.pseudo_density[j];

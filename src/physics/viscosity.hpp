@@ -75,8 +75,7 @@ inline void viscosity_pair_symmetric(const ForceView<Dim>& view, const PairGeom<
   const auto& p = view.particles;
   const auto i = static_cast<std::size_t>(g.i);
   const auto j = static_cast<std::size_t>(g.j);
-  const Vec<Dim> v_ij = p.velocity[i] - p.velocity[j];
-  const double mu_ij = std::min(v_ij.dot(g.r_ij) * g.inverse_r, 0.0);
+  const double mu_ij = std::min(g.v_dot_r * g.inverse_r, 0.0);
   const double v_sig = p.sound_speed[i] + p.sound_speed[j] - view.parameters.viscosity_beta * mu_ij;
   acc_i.signal_velocity = std::max(acc_i.signal_velocity, v_sig);
   acc_j.signal_velocity = std::max(acc_j.signal_velocity, v_sig);
@@ -88,10 +87,12 @@ inline void viscosity_pair_symmetric(const ForceView<Dim>& view, const PairGeom<
           : view.parameters.viscosity_alpha * 0.5 * (p.balsara[i] + p.balsara[j]);
   const double rho_ij = 0.5 * (p.density[i] + p.density[j]);
   const double pi_ij = -0.5 * alpha_ij * v_sig * mu_ij / rho_ij;
-  const Vec<Dim> grad_w_mean = 0.5 * (g.grad_w_i + g.grad_w_j);
-  acc_i.acceleration -= p.mass[j] * pi_ij * grad_w_mean;
-  acc_j.acceleration += p.mass[i] * pi_ij * grad_w_mean;
-  const double work = v_ij.dot(grad_w_mean);
+  // The mean gradient is gradient_mean r_ij (radial kernels), and v_ij . gradW_ij = gradient_mean v_ij .
+  // r_ij.
+  const double gradient_mean = 0.5 * (g.gradient_i + g.gradient_j);
+  acc_i.acceleration -= (p.mass[j] * pi_ij * gradient_mean) * g.r_ij;
+  acc_j.acceleration += (p.mass[i] * pi_ij * gradient_mean) * g.r_ij;
+  const double work = gradient_mean * g.v_dot_r;
   acc_i.du_dt += 0.5 * p.mass[j] * pi_ij * work;
   acc_j.du_dt += 0.5 * p.mass[i] * pi_ij * work;
 }

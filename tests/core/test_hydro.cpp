@@ -148,8 +148,9 @@ std::optional<PairGeom<D>> pair_geometry(const ParticleSet<D>& p, const Box<D>& 
   g.r_ij = r_ij;
   g.r = r;
   g.inverse_r = 1.0 / r;
-  g.grad_w_i = (CubicSpline::evaluate<D>(r, scale_i).dw_dr * g.inverse_r) * r_ij;
-  g.grad_w_j = (CubicSpline::evaluate<D>(r, scale_j).dw_dr * g.inverse_r) * r_ij;
+  g.gradient_i = CubicSpline::evaluate<D>(r, scale_i).dw_dr * g.inverse_r;
+  g.gradient_j = CubicSpline::evaluate<D>(r, scale_j).dw_dr * g.inverse_r;
+  g.v_dot_r = (p.velocity[i] - p.velocity[j]).dot(r_ij);
   return g;
 }
 
@@ -283,13 +284,11 @@ TYPED_TEST(HydroTest, SymmetricPairTermsAreEachSidesTermsBitForBit) {
       const auto g_from_j = pair_geometry(p, box, factors, j, i);
       ASSERT_TRUE(g_from_j.has_value());
       const PairGeom<D> m = mirrored(*g);
-      ASSERT_EQ(std::tie(m.i, m.j, m.r, m.inverse_r),
-                std::tie(g_from_j->i, g_from_j->j, g_from_j->r, g_from_j->inverse_r));
+      ASSERT_EQ(std::tie(m.i, m.j, m.r, m.inverse_r, m.v_dot_r),
+                std::tie(g_from_j->i, g_from_j->j, g_from_j->r, g_from_j->inverse_r, g_from_j->v_dot_r));
       ASSERT_TRUE(m.r_ij == g_from_j->r_ij) << "pair " << i << ", " << j;
-      for (int a = 0; a < D; ++a) {
-        ASSERT_NEAR(m.grad_w_i[a], g_from_j->grad_w_i[a], 1e-15 * g_from_j->grad_w_i.norm());
-        ASSERT_NEAR(m.grad_w_j[a], g_from_j->grad_w_j[a], 1e-15 * g_from_j->grad_w_j.norm());
-      }
+      ASSERT_NEAR(m.gradient_i, g_from_j->gradient_i, 1e-15 * std::abs(g_from_j->gradient_i));
+      ASSERT_NEAR(m.gradient_j, g_from_j->gradient_j, 1e-15 * std::abs(g_from_j->gradient_j));
       ForceAcc<D> both_i;
       both_i.acceleration.setConstant(0.25);
       both_i.du_dt = -0.5;

@@ -22,10 +22,12 @@ from spsph.view import ABORTED  # noqa: E402
 # views stay above that, every colour map and the black text are well below it).
 BACKGROUND_LEVEL = 250.0 / 255.0
 # Synthetic runs (analytic fields written like the solver's output) and real solver runs of tiny scenes.
-SCENES = ("interface", "free_surface", "solver_interface", "solver_free_surface")
-SOLVER_SCENES = {  # scene -> (scene file or shipped name, spsph run arguments)
-    "solver_interface": ("hydrostatic_square", ["--n", "16", "--end-time", "0.02", "--output-interval", "0.01"]),
-    "solver_free_surface": (str(Path(__file__).resolve().parent / "gas_disc_in_thin_atmosphere.toml"), []),
+SCENES = ("interface", "free_surface", "solver_interface", "solver_free_surface", "solver_walls")
+SOLVER_SCENES = {  # scene -> (scene file or shipped name, method, spsph run arguments)
+    "solver_interface": ("hydrostatic_square", "spsph", ["--n", "16", "--end-time", "0.02", "--output-interval",
+                                                         "0.01"]),
+    "solver_free_surface": (str(Path(__file__).resolve().parent / "gas_disc_in_thin_atmosphere.toml"), "spsph", []),
+    "solver_walls": (str(Path(__file__).resolve().parent / "liquid_in_tank.toml"), "wcsph", []),
 }
 
 
@@ -49,11 +51,11 @@ def make_run(scene: str, run_dir: Path) -> Path:
     """A synthetic run, or a real run of the solver (SPSPH_SOLVER) through `spsph run` for the solver_ scenes."""
     if scene not in SOLVER_SCENES:
         return make_synthetic_run(scene, run_dir)
-    name, arguments = SOLVER_SCENES[scene]
+    name, method, arguments = SOLVER_SCENES[scene]
     root = run_dir.parent / "solver_runs"
-    subprocess.run([sys.executable, str(REPO_ROOT / "pipelines" / "bin" / "spsph"), "run", name, "--method", "spsph",
+    subprocess.run([sys.executable, str(REPO_ROOT / "pipelines" / "bin" / "spsph"), "run", name, "--method", method,
                     "--output-root", str(root), "--no-states", *arguments], check=True)
-    (produced,) = [path.parent for path in root.glob("*/spsph/particles.pvd")]
+    (produced,) = [path.parent for path in root.glob(f"*/{method}/particles.pvd")]
     shutil.copytree(produced, run_dir)
     return run_dir
 

@@ -18,7 +18,7 @@ from pathlib import Path
 from paraview import simple
 
 SPH_PROPERTIES = ("DensityArray", "MassArray", "ComputeShepardSum")
-THRESHOLD_PROPERTIES = ("LowerThreshold", "UpperThreshold")
+THRESHOLD_PROPERTIES = ("Scalars", "LowerThreshold", "UpperThreshold")
 
 
 def load(state: Path, data_dir: Path) -> None:
@@ -39,6 +39,9 @@ def describe_source(name: str, source) -> dict:
             entry[property_name] = source.GetPropertyValue(property_name)
     if source.GetProperty("Kernel") is not None:
         entry["kernel"] = source.Kernel.GetXMLName()
+    if entry["xml_name"] == "Threshold":
+        source.UpdatePipeline(simple.GetAnimationScene().AnimationTime)
+        entry["points"] = source.GetDataInformation().GetNumberOfPoints()
     return entry
 
 

@@ -13,6 +13,8 @@ import shutil
 from pathlib import Path
 from types import SimpleNamespace
 
+import h5py
+import numpy as np
 import pytest
 
 from conftest import REPO_ROOT, TESTS_DIR, colour_fraction, make_run, non_background_fraction, run_paraview
@@ -29,6 +31,10 @@ EXPECTED = {
 }
 EXPECTED["solver_interface"] = EXPECTED["interface"]
 EXPECTED["solver_free_surface"] = EXPECTED["free_surface"]
+EXPECTED["solver_walls"] = SimpleNamespace(  # views=None: the run chooses (walls: free_surfaces)
+    views=None, layouts=["diagnostics", "free_surfaces"], atmosphere_ids=(),
+    filters={"PVDReader", "Threshold", "SPHPlaneInterpolator", "Contour", "Glyph", "TimeToTextConvertor",
+             "CSVReader"})
 # Render views: with its data missing a view still draws its caption, time and legend, measured at 2 % of the
 # pixels; with data the particles or the plane cover 43-64 % (measured). 15 % separates the two with margin.
 MIN_RENDER_FRACTION = 0.15
@@ -145,6 +151,21 @@ def test_free_surface_view_hides_atmosphere(run) -> None:
     assert thresholds
     for atmosphere in run.expected.atmosphere_ids:
         assert all(not source["LowerThreshold"] <= atmosphere <= source["UpperThreshold"] for source in thresholds)
+
+
+def test_free_surface_view_hides_walls(run) -> None:
+    """The walls share the liquid's material: the view shows exactly the fluid particles (particle_kind 0) of
+    run.h5's /PartType0/ParticleKind, and keeps the walls only in the Shepard sum."""
+    if run.expected is not EXPECTED["solver_walls"]:
+        pytest.skip("scenes with walls only")
+    with h5py.File(run.moved / "run.h5", "r") as run_file:
+        kinds = run_file["PartType0/ParticleKind"][()]
+    assert 0 < np.count_nonzero(kinds == 1) < kinds.size  # the scene has walls and fluid
+    sources = run.reports["inspect.pvsm"]["sources"]
+    (fluid,) = [source for source in sources
+                if source["xml_name"] == "Threshold" and source["Scalars"][-1] == "particle_kind"]
+    assert fluid["LowerThreshold"] <= 0 <= fluid["UpperThreshold"] and not fluid["UpperThreshold"] >= 1
+    assert fluid["points"] == np.count_nonzero(kinds == 0)
 
 
 def test_missing_data_is_refused(run, tmp_path: Path) -> None:

@@ -41,7 +41,7 @@ struct Wcsph {
     const auto i = static_cast<std::size_t>(g.i);
     const auto j = static_cast<std::size_t>(g.j);
     const bool wall_j = p.is_wall(j);
-    const Vec<Dim> grad_w = 0.5 * (g.grad_w_i + g.grad_w_j);
+    const Vec<Dim> grad_w = 0.5 * (g.grad_w_i() + g.grad_w_j());
     const double rho_i = p.density[i];
     const double rho_j = p.density[j];
     const double m_j = p.mass[j];
@@ -50,9 +50,8 @@ struct Wcsph {
     const double c_ij = 0.5 * (p.sound_speed[i] + p.sound_speed[j]);
     const double rho_mean = 0.5 * (rho_i + rho_j);
     const double r2_regular = g.r * g.r + 0.01 * h_ij * h_ij;
-    const double v_dot_r = v_ij.dot(g.r_ij);
 
-    const double mu_signal = std::min(v_dot_r / g.r, 0.0);
+    const double mu_signal = std::min(g.v_dot_r / g.r, 0.0);
     acc.signal_velocity =
         std::max(acc.signal_velocity, p.sound_speed[i] + p.sound_speed[j] - prm.viscosity_beta * mu_signal);
 
