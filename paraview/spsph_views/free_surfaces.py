@@ -1,5 +1,6 @@
-"""The 'free_surfaces' layout: the atmosphere hidden by a threshold on material_id, the liquid by pressure with
-velocity glyphs, and the SPH interpolator's Shepard sum as free-surface indicator with its iso-line 1/2."""
+"""The 'free_surfaces' layout: the atmosphere hidden by a threshold on material_id and the walls by one on
+particle_kind, the liquid by pressure with velocity glyphs, and the SPH interpolator's Shepard sum as free-surface
+indicator with its iso-line 1/2."""
 
 from __future__ import annotations
 
@@ -47,12 +48,25 @@ def hide_atmosphere(reader, run: RunInfo, atmosphere_ids: set[int]):
     return simple.AppendDatasets(registrationName="liquid", Input=thresholds)
 
 
+def hide_walls(source):
+    """The fluid particles (particle_kind 0): the walls (1) share the liquid's material id."""
+    threshold = simple.Threshold(registrationName="fluid: particle_kind 0", Input=source)
+    threshold.Scalars = ["POINTS", "particle_kind"]
+    threshold.ThresholdMethod = "Between"
+    threshold.LowerThreshold = -0.5
+    threshold.UpperThreshold = 0.5
+    return threshold
+
+
 def build(reader, run: RunInfo, atmosphere_ids: set[int]):
     """Create the pipeline and the two views of the free-surfaces layout; return the layout."""
     if run.dimension < 2:
         raise ValueError(f"{run.run_dir}: the free_surfaces view needs a 2D or 3D run")
-    liquid = hide_atmosphere(reader, run, atmosphere_ids)
-    shepard = sph_plane("liquid Shepard sum (SPH interpolated)", liquid, run, center=run.center)
+    liquid_and_walls = hide_atmosphere(reader, run, atmosphere_ids)
+    liquid = hide_walls(liquid_and_walls) if run.wall_count else liquid_and_walls
+    # The Shepard sum keeps the walls: they fill the kernel at a wall, so the sum stays near 1 there and its
+    # iso-line 1/2 follows the free surface alone.
+    shepard = sph_plane("liquid and walls Shepard sum (SPH interpolated)", liquid_and_walls, run, center=run.center)
     surface = iso_line(f"free surface (Shepard sum {SURFACE_SHEPARD_SUM})", shepard, SHEPARD_SUM,
                        SURFACE_SHEPARD_SUM)
     glyphs = simple.Glyph(registrationName="velocity glyphs", Input=liquid, GlyphType="Arrow")
@@ -61,7 +75,8 @@ def build(reader, run: RunInfo, atmosphere_ids: set[int]):
     # The fastest particle's arrow is three particle spacings long.
     glyphs.ScaleFactor = 3.0 * run.particle_spacing / run.max_speed if run.max_speed > 0 else run.particle_spacing
     glyphs.GlyphMode = "Every Nth Point"
-    liquid_count = sum(count for material, count in run.material_counts.items() if material not in atmosphere_ids)
+    liquid_count = sum(count for material, count in run.material_counts.items()
+                       if material not in atmosphere_ids) - run.wall_count
     glyphs.Stride = max(1, liquid_count // GLYPHS_SHOWN)
 
     pressure_view = style.create_render_view("free surfaces: pressure", run)
@@ -75,7 +90,8 @@ def build(reader, run: RunInfo, atmosphere_ids: set[int]):
     style.show_line(surface, pressure_view, style.FREE_SURFACE_LINE_COLOUR)
     style.annotate_time(reader, pressure_view)
     hidden = ",".join(str(material) for material in sorted(atmosphere_ids)) or "none"
-    style.title(pressure_view, f"pressure, velocity (atmosphere {hidden} hidden)")
+    walls = ", walls hidden" if run.wall_count else ""
+    style.title(pressure_view, f"pressure, velocity (atmosphere {hidden} hidden{walls})")
 
     shepard_view = style.create_render_view("free surfaces: Shepard sum", run)
     shepard_display = simple.Show(shepard, shepard_view, "GeometryRepresentation")

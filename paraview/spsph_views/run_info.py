@@ -45,6 +45,7 @@ class RunInfo:
     kernel: str
     point_arrays: tuple[str, ...]
     material_counts: dict[int, int]  # particles per material id in the first frame
+    wall_count: int  # wall particles (particle_kind 1) in the first frame; 0 for runs without walls
     max_speed: float  # over the first and last frame
     value_ranges: dict[str, tuple[float, float]]  # (min, max) of each scalar array over the first and last frame
 
@@ -134,6 +135,7 @@ def load_run_info(run_dir: Path) -> RunInfo:
         kernel=kernel,
         point_arrays=tuple(name for name in first if name != "points"),
         material_counts={int(i): int(c) for i, c in zip(ids, counts)},
+        wall_count=int(np.count_nonzero(first["particle_kind"] == 1)) if "particle_kind" in first else 0,
         max_speed=max(speeds, default=0.0),
         value_ranges={name: (float(min(np.min(first[name]), np.min(last[name]))),
                              float(max(np.max(first[name]), np.max(last[name]))))
