@@ -87,7 +87,7 @@ def test_dam_break_best_method(matrix):
     best = _best(matrix[1], "dam_break_vacuum")
     # Surge front at T = 0.93 (t = 0.05 s) at a / 10: best (WCSPH) 4 % off Martin & Moyce's 1.28; 0.08 allows
     # the experiments' own scatter (~5 %) and the coarse front, and rejects a column that did not move
-    # (Z/a = 1, 22 % off) and the summation methods' surge (1.66-1.76, 30-38 % off).
+    # (Z/a = 1, 22 % off) and the summation methods' surge (1.62-1.76, 27-38 % off in the runs so far).
     assert best["error"] < 0.08 and best["wall_crossings"] == 0, best
 
 
@@ -96,7 +96,7 @@ def test_gas_disc_stays_sharp_for_the_best_method(matrix, case):
     rows = [r for r in matrix[1] if r["case"] == case]
     best = _best(matrix[1], case)
     # The disc's density stays within 2 % RMS of 1 for the best method (measured 0.5-0.8 %); a smeared
-    # interface (SSPH before it goes non-finite: 14 %) fails, and SPSPH is among those that hold it.
+    # interface (SSPH: 13-14 %, and at 1e-6 it goes non-finite) fails, and SPSPH is among those that hold it.
     assert best["error"] < 0.02, best
     spsph = next(r for r in rows if r["method"] == "spsph")
     assert spsph["failure"] == "none" and spsph["error"] < 0.02, spsph
