@@ -87,8 +87,7 @@ inline void viscosity_pair_symmetric(const ForceView<Dim>& view, const PairGeom<
           : view.parameters.viscosity_alpha * 0.5 * (p.balsara[i] + p.balsara[j]);
   const double rho_ij = 0.5 * (p.density[i] + p.density[j]);
   const double pi_ij = -0.5 * alpha_ij * v_sig * mu_ij / rho_ij;
-  // The mean gradient is gradient_mean r_ij (radial kernels), and v_ij . gradW_ij = gradient_mean v_ij .
-  // r_ij.
+  // Radial kernels: the mean gradient is gradient_mean r_ij, so v_ij . gradW_ij = gradient_mean v_dot_r.
   const double gradient_mean = 0.5 * (g.gradient_i + g.gradient_j);
   acc_i.acceleration -= (p.mass[j] * pi_ij * gradient_mean) * g.r_ij;
   acc_j.acceleration += (p.mass[i] * pi_ij * gradient_mean) * g.r_ij;
