@@ -4,8 +4,9 @@
                                     [--atmosphere-ids 1,2] [--interface-material ID]
 
 One layout (a tab in the GUI) per view kind. Without --views the run chooses (default_views): free_surfaces when
-it has atmosphere ids or walls (a liquid in a tank), interfaces when two other materials meet, diagnostics always; 1D runs get diagnostics. The particles are read through particles.pvd (PVDReader), so the
-animation times are the run's physical times. Needs a display like every ParaView process here (run it under
+it has atmosphere ids or walls (a liquid in a tank), interfaces when two other materials meet, diagnostics
+always; 1D runs get diagnostics. The particles are read through particles.pvd (PVDReader), so the animation
+times are the run's physical times. Needs a display like every ParaView process here (run it under
 `xvfb-run -a -s "-screen 0 1280x1024x24 -noreset"`): setting the animation time renders the views.
 Open the result with `paraview --state RUN_DIR/inspect.pvsm`; render it with render_state.py.
 """
