@@ -30,19 +30,23 @@ def liquid_id_ranges(material_ids: list[int], atmosphere_ids: set[int]) -> list[
     return ranges
 
 
+def integer_range(name: str, source, array: str, low: int, high: int):
+    """Threshold keeping the points whose integer point array `array` lies in [low, high]."""
+    threshold = simple.Threshold(registrationName=name, Input=source)
+    threshold.Scalars = ["POINTS", array]
+    threshold.ThresholdMethod = "Between"
+    threshold.LowerThreshold = low - 0.5
+    threshold.UpperThreshold = high + 0.5
+    return threshold
+
+
 def hide_atmosphere(reader, run: RunInfo, atmosphere_ids: set[int]):
     """The liquid: particles whose material_id is not an atmosphere id, by Threshold(s) on material_id."""
     ranges = liquid_id_ranges(list(run.material_counts), atmosphere_ids)
     if not ranges:
         raise ValueError(f"{run.run_dir}: every material {sorted(run.material_counts)} is atmosphere")
-    thresholds = []
-    for low, high in ranges:
-        threshold = simple.Threshold(registrationName=f"liquid: material_id {low}..{high}", Input=reader)
-        threshold.Scalars = ["POINTS", "material_id"]
-        threshold.ThresholdMethod = "Between"
-        threshold.LowerThreshold = low - 0.5
-        threshold.UpperThreshold = high + 0.5
-        thresholds.append(threshold)
+    thresholds = [integer_range(f"liquid: material_id {low}..{high}", reader, "material_id", low, high)
+                  for low, high in ranges]
     if len(thresholds) == 1:
         return thresholds[0]
     return simple.AppendDatasets(registrationName="liquid", Input=thresholds)
@@ -50,12 +54,7 @@ def hide_atmosphere(reader, run: RunInfo, atmosphere_ids: set[int]):
 
 def hide_walls(source):
     """The fluid particles (particle_kind 0): the walls (1) share the liquid's material id."""
-    threshold = simple.Threshold(registrationName="fluid: particle_kind 0", Input=source)
-    threshold.Scalars = ["POINTS", "particle_kind"]
-    threshold.ThresholdMethod = "Between"
-    threshold.LowerThreshold = -0.5
-    threshold.UpperThreshold = 0.5
-    return threshold
+    return integer_range("fluid: particle_kind 0", source, "particle_kind", 0, 0)
 
 
 def build(reader, run: RunInfo, atmosphere_ids: set[int]):

@@ -273,8 +273,8 @@ TYPED_TEST(HydroTest, SymmetricPairTermsAreEachSidesTermsBitForBit) {
   // Pairs of the first particles with every other. force_pair_both must give each side bit for bit what
   // force_pair gives for that side's geometry, the mirrored pair for j (the driver then differs from a
   // gathering pass only in the order of its sums). Accumulators start non-zero, as in the driver.
-  // The mirrored geometry must be j's own: separation and distance exactly; the gradients to 1e-15
-  // relative, because this test's scalar kernel evaluations themselves were seen to round one bit apart
+  // The mirrored geometry must be j's own: separation, distance and v_ij . r_ij exactly; the gradients to
+  // 1e-15 relative, because this test's scalar kernel evaluations themselves were seen to round one bit apart
   // from one build of it to the next (a gradient of the wrong particle's h would differ by the h ratio).
   std::size_t checked = 0;
   for (std::size_t i = 0; i < 50; ++i) {

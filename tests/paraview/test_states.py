@@ -155,7 +155,7 @@ def test_free_surface_view_hides_atmosphere(run) -> None:
 
 def test_free_surface_view_hides_walls(run) -> None:
     """The walls share the liquid's material: the view shows exactly the fluid particles (particle_kind 0) of
-    run.h5's /PartType0/ParticleKind, and keeps the walls only in the Shepard sum."""
+    run.h5's /PartType0/ParticleKind."""
     if run.expected is not EXPECTED["solver_walls"]:
         pytest.skip("scenes with walls only")
     with h5py.File(run.moved / "run.h5", "r") as run_file:
