@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from . import __version__, compare, main_job, runs, solver, stability, validation, view
+from . import __version__, compare, docs, main_job, runs, solver, stability, validation, view
 from .scene import SceneError, shipped_scenes, write_preview
 
 
@@ -41,6 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_validate_parser(subcommands)
     add_compare_parser(subcommands)
     add_stability_parser(subcommands)
+    add_docs_parser(subcommands)
     return parser
 
 
@@ -154,6 +155,20 @@ def add_stability_parser(subcommands: argparse._SubParsersAction) -> None:
     command.set_defaults(handler=_stability_command)
 
 
+def add_docs_parser(subcommands: argparse._SubParsersAction) -> None:
+    """`spsph docs`: the tables of docs/*.md regenerated from the CSVs the studies wrote."""
+    command = subcommands.add_parser(
+        "docs", help="regenerate the tables of docs/*.md from the studies' CSVs",
+        description="Rewrites every generated table of docs/*.md from its CSV under docs/data/. With --collect, "
+        "first copies the studies' CSVs and figures from a runs folder into docs/ (the files of "
+        "spsph.docs.COLLECTED that exist there).")
+    command.add_argument("--collect", type=Path, metavar="RUNS", help="a runs folder to copy the studies' outputs from")
+    command.add_argument("--check", action="store_true",
+                         help="change nothing; exit 1 if a page differs from what its CSVs give")
+    command.add_argument("--docs-dir", type=Path, default=docs.DOCS_DIR, help="the docs folder (%(default)s)")
+    command.set_defaults(handler=_docs_command)
+
+
 def _add_scene_arguments(command: argparse.ArgumentParser) -> None:
     command.add_argument("scene", help=f"a scene file (.toml) or a shipped scene: {', '.join(shipped_scenes())}")
     command.add_argument("--method", help="SPH method (spsph-solver --list-methods); default: the scene's")
@@ -253,6 +268,19 @@ def _stability_command(arguments: argparse.Namespace) -> int:
         resolution=arguments.n, end_time=arguments.end_time, jobs=arguments.jobs,
         out_dir=arguments.out or arguments.output_root / "stability")
     return stability.stability(options)[0]
+
+
+def _docs_command(arguments: argparse.Namespace) -> int:
+    if arguments.collect is not None:
+        copied, missing = docs.collect(arguments.collect, arguments.docs_dir)
+        for path in copied:
+            print(f"  collected: {path}")
+        for path in missing:
+            print(f"  not found (study not run): {path}")
+    stale = docs.regenerate(arguments.docs_dir, check=arguments.check)
+    for page in stale:
+        print(f"  {'out of date' if arguments.check else 'regenerated'}: {page}")
+    return 1 if arguments.check and stale else 0
 
 
 def _validate_command(arguments: argparse.Namespace) -> int:

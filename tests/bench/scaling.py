@@ -10,6 +10,7 @@ set-up, the first passes and the output cancel. Peak memory is the largest resid
 of the solver process (run.json's peak_resident_bytes, libraries and output included) divided by N.
 
     /usr/bin/python3 tests/bench/scaling.py [--dims 2,3] [--counts 1e4,1e5,1e6] [--steps 5] [--repeats 3]
+        [--csv docs/data/bench_scaling.csv]
 """
 import argparse
 import json
@@ -27,6 +28,7 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "pipelines"))
 
 from spsph import runfile  # noqa: E402
+from spsph.analysis import write_rows_csv  # noqa: E402
 from spsph.particles import Particles  # noqa: E402
 
 GAMMA = 5.0 / 3.0
@@ -85,7 +87,9 @@ def main() -> int:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--method", default="ssph")
     parser.add_argument("--solver", default=os.environ.get("SPSPH_SOLVER", str(REPO / "build" / "spsph-solver")))
+    parser.add_argument("--csv", type=Path, help="also write one row per size to this CSV (for docs/)")
     args = parser.parse_args()
+    rows = []
 
     print(f"{args.method}, cubic spline, eta {ETA}, S >= {args.steps} steps and S N >= {args.particle_steps:g}, "
           f"{args.threads} threads, median of {args.repeats}")
@@ -111,6 +115,13 @@ def main() -> int:
                 print(f"{dimension:3d} {particles.count:9d} {steps:6d} {statistics.median(costs):21.3f} "
                       f"{statistics.median(peaks):20.0f}  " + " ".join(f"{c:.3f}" for c in costs), flush=True)
                 run_file.unlink()
+                rows.append({"method": args.method, "dimension": dimension, "particles": particles.count,
+                             "steps": steps, "threads": args.threads, "repeats": args.repeats,
+                             "us_per_particle_step": statistics.median(costs),
+                             "runs_us": " ".join(f"{c:.3f}" for c in costs),
+                             "peak_bytes_per_particle": statistics.median(peaks)})
+    if args.csv:
+        write_rows_csv(args.csv, rows)
     return 0
 
 

@@ -6,6 +6,7 @@ that a change made for speed shows at once whether it changed the result. The ru
 for any thread count, so the metrics are the same in every repeat.
 
     /usr/bin/python3 tests/bench/square_run.py [--n 128] [--end-time 4] [--repeats 3] [--methods ssph,disph,spsph]
+        [--csv docs/data/bench_square.csv]
 
 With --output-interval DT every run also writes a frame every DT (the scene's cadence is 0.1), and the
 script prints the share of the wall time spent on output: the median of (wall with frames - wall without) /
@@ -24,6 +25,7 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "pipelines"))
 
 from spsph import runfile  # noqa: E402
+from spsph.analysis import write_rows_csv  # noqa: E402
 from spsph.analysis import square  # noqa: E402
 from spsph.scene import build_particles, load_scene  # noqa: E402
 
@@ -38,7 +40,9 @@ def main() -> int:
     parser.add_argument("--solver", default=os.environ.get("SPSPH_SOLVER", str(REPO / "build" / "spsph-solver")))
     parser.add_argument("--output-interval", type=float, default=0.0,
                         help="also time runs with a frame every this much time; print output's share")
+    parser.add_argument("--csv", type=Path, help="also write one row per method to this CSV (for docs/)")
     args = parser.parse_args()
+    rows = []
 
     with tempfile.TemporaryDirectory(prefix="spsph-bench-") as scratch:
         run_file = Path(scratch) / "square.h5"
@@ -75,6 +79,16 @@ def main() -> int:
             if output_shares:
                 print(f"{'':8} output every {args.output_interval}: {100 * statistics.median(output_shares):.1f} % "
                       "of the wall time (" + ", ".join(f"{100 * x:.1f}" for x in output_shares) + ")", flush=True)
+            rows.append({"method": method, "n": args.n, "end_time": args.end_time, "threads": args.threads,
+                         "repeats": args.repeats, "wall_time_s": statistics.median(walls),
+                         "wall_times_s": " ".join(f"{w:.2f}" for w in walls), "steps": steps,
+                         "particle_steps_per_second": statistics.median(rates),
+                         "pressure_scatter": metrics["pressure_scatter"],
+                         "fraction_inside": metrics["fraction_inside"], "corner_fill": metrics["corner_fill"],
+                         "output_interval": args.output_interval,
+                         "output_share": statistics.median(output_shares) if output_shares else float("nan")})
+    if args.csv:
+        write_rows_csv(args.csv, rows)
     return 0
 
 
