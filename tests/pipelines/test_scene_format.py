@@ -399,3 +399,10 @@ def test_definitions_chain_and_reject_bad_names(tmp_path):
     assert "define.sin: 'sin' cannot be defined" in message
     message = error_of(tmp_path, BASE.replace("density = 1.0", 'density = "rho2"') + '\n[define]\nrho1 = 2.0\n')
     assert "region[1].density: in 'rho2': unknown name 'rho2' (did you mean 'rho1'?)" in message
+
+
+def test_a_folder_named_like_a_shipped_scene_does_not_hide_it(tmp_path, monkeypatch):
+    # `spsph main --output-root .` writes ./hydrostatic_square/, and its closing comparison names the scene.
+    (tmp_path / "hydrostatic_square").mkdir()
+    monkeypatch.chdir(tmp_path)
+    assert load_scene("hydrostatic_square").name == "hydrostatic_square"

@@ -212,9 +212,10 @@ class Table:
 
 
 def scene_path(path_or_name: str | Path) -> Path:
-    """A file path, or the shipped scene of that name (pipelines/scenes/<name>.toml)."""
+    """A file path, or the shipped scene of that name (pipelines/scenes/<name>.toml). A bare name is a shipped
+    scene unless a file of that name exists: a folder of that name (a run folder, say) does not hide it."""
     candidate = Path(path_or_name)
-    if candidate.suffix == ".toml" or candidate.exists() or len(candidate.parts) > 1:
+    if candidate.suffix == ".toml" or candidate.is_file() or len(candidate.parts) > 1:
         return candidate
     return SCENES_DIR / f"{path_or_name}.toml"
 
