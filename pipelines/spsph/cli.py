@@ -277,10 +277,13 @@ def _docs_command(arguments: argparse.Namespace) -> int:
             print(f"  collected: {path}")
         for path in missing:
             print(f"  not found (study not run): {path}")
-    stale = docs.regenerate(arguments.docs_dir, check=arguments.check)
+    missing: list[str] = []
+    stale = docs.regenerate(arguments.docs_dir, check=arguments.check, missing=missing)
     for page in stale:
         print(f"  {'out of date' if arguments.check else 'regenerated'}: {page}")
-    return 1 if arguments.check and stale else 0
+    for message in missing:
+        print(f"  left as it was: {message}")
+    return 1 if (arguments.check and stale) or missing else 0
 
 
 def _validate_command(arguments: argparse.Namespace) -> int:

@@ -64,6 +64,10 @@ class DocsError(ValueError):
     """A table block that cannot be rendered: names the page, the CSV and what is wrong."""
 
 
+class MissingDataError(DocsError):
+    """A block's CSV does not exist yet (its study has not been run and collected)."""
+
+
 @dataclass(frozen=True)
 class ColumnSpec:
     key: str
@@ -128,7 +132,7 @@ def render_table(source: str, spec: str, folder: Path = DOCS_DIR, page: str = "p
     fields = _parse_spec(spec, label)
     path = folder / source
     if not path.is_file():
-        raise DocsError(f"{label}: {path} does not exist (run the study named beside it, then "
+        raise MissingDataError(f"{label}: {path} does not exist (run the study named beside it, then "
                         "`spsph docs --collect <runs folder>`)")
     with open(path, newline="") as stream:
         reader = csv.DictReader(stream)
@@ -191,10 +195,19 @@ def render_table(source: str, spec: str, folder: Path = DOCS_DIR, page: str = "p
     return "\n".join(lines) + "\n"
 
 
-def regenerate_text(text: str, folder: Path = DOCS_DIR, page: str = "page") -> str:
-    """The page with every table block rewritten from its CSV (sources relative to folder)."""
+def regenerate_text(text: str, folder: Path = DOCS_DIR, page: str = "page",
+                    missing: list[str] | None = None) -> str:
+    """The page with every table block rewritten from its CSV (sources relative to folder). With a `missing`
+    list, a block whose CSV does not exist is left as it is and its message appended there; without, it
+    raises MissingDataError."""
     def replace(match: re.Match) -> str:
-        table = render_table(match.group("source"), match.group("spec"), folder, page)
+        try:
+            table = render_table(match.group("source"), match.group("spec"), folder, page)
+        except MissingDataError as error:
+            if missing is None:
+                raise
+            missing.append(str(error))
+            return match.group(0)
         return match.group(1) + table + match.group(5)
 
     return _BLOCK.sub(replace, text)
@@ -206,12 +219,13 @@ def pages(docs_dir: Path = DOCS_DIR) -> list[Path]:
     return sorted(docs_dir.glob("*.md")) + ([readme] if readme.is_file() else [])
 
 
-def regenerate(docs_dir: Path = DOCS_DIR, check: bool = False) -> list[Path]:
-    """Rewrites (or, with check, only compares) every page; returns the pages that differ."""
+def regenerate(docs_dir: Path = DOCS_DIR, check: bool = False, missing: list[str] | None = None) -> list[Path]:
+    """Rewrites (or, with check, only compares) every page; returns the pages that differ. A missing CSV
+    raises MissingDataError, or with a `missing` list (not with check) leaves its block and is listed there."""
     stale = []
     for page in pages(docs_dir):
         text = page.read_text()
-        new = regenerate_text(text, page.parent, page.name)
+        new = regenerate_text(text, page.parent, page.name, None if check else missing)
         if new != text:
             stale.append(page)
             if not check:
