@@ -18,7 +18,8 @@ target_include_directories(spsph_command_line PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(spsph_command_line PRIVATE spsph_warnings)
 
 # The driver, instantiated per dimension in its own translation unit (methods x kernels inside).
-add_library(spsph_core STATIC app/simulation_1d.cpp app/simulation_2d.cpp app/simulation_3d.cpp app/cli.cpp)
+add_library(spsph_core STATIC app/simulation_1d.cpp app/simulation_2d.cpp app/simulation_3d.cpp app/cli.cpp
+            app/describe.cpp)
 target_include_directories(spsph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(spsph_core PUBLIC spsph_io spsph_command_line Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE spsph_warnings)
 

@@ -14,12 +14,11 @@ from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
 PVD_NAME = "particles.pvd"
 DIAGNOSTICS_NAME = "diagnostics.csv"
 
-# H = gamma_K h: compact support over the solver's smoothing length, SWIFT convention (REFERENCES.md, kernel table).
-SUPPORT_OVER_H = {
-    "cubic_spline": {1: 1.732051, 2: 1.778002, 3: 1.825742},
-    "wendland_c2": {1: 1.620185, 2: 1.897367, 3: 1.936492},
-    "wendland_c4": {1: 1.936492, 2: 2.171239, 3: 2.207940},
-}
+# The solver's description (spsph-solver --describe, as the snapshot that tests keep equal to it): H = gamma_K h,
+# the compact support over the smoothing length per kernel and dimension, and the defaults of kernel and eta.
+_DESCRIPTION = json.loads((Path(__file__).resolve().parents[2] / "pipelines" / "spsph" /
+                           "solver_description.json").read_text())
+SUPPORT_OVER_H = {kernel["name"]: dict(zip((1, 2, 3), kernel["support_over_h"])) for kernel in _DESCRIPTION["kernels"]}
 # ParaView's SPH kernels (vtkSPHKernel): support = CutoffFactor * SpatialStep. ParaView 5.11 has no Wendland C4;
 # its Wendland C2 ("SPHWendlandQuinticKernel") with the same support is the nearest shape.
 PARAVIEW_KERNEL = {
@@ -27,8 +26,9 @@ PARAVIEW_KERNEL = {
     "wendland_c2": ("SPHWendlandQuinticKernel", 2.0),
     "wendland_c4": ("SPHWendlandQuinticKernel", 2.0),
 }
-DEFAULT_KERNEL = "cubic_spline"
-DEFAULT_ETA = 1.2348
+_DEFAULTS = {parameter["name"]: parameter["default"] for parameter in _DESCRIPTION["parameters"]}
+DEFAULT_KERNEL = _DEFAULTS["kernel"]
+DEFAULT_ETA = _DEFAULTS["eta"]
 
 
 @dataclass(frozen=True)

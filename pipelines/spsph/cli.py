@@ -159,7 +159,8 @@ def _add_scene_arguments(command: argparse.ArgumentParser) -> None:
     command.add_argument("--method", help="SPH method (spsph-solver --list-methods); default: the scene's")
     command.add_argument("--n", type=int, help="resolution: particles per unit length (sod_1d: particles in "
                          "the left state [0, 0.5))")
-    command.add_argument("--kernel", help="cubic_spline, wendland_c2 or wendland_c4; default: the scene's")
+    command.add_argument("--kernel", help=f"{', '.join(solver.solver_description().kernel_names)}; default: the "
+                         "scene's")
     command.add_argument("--end-time", type=float, help="physical end time; default: the scene's")
     command.add_argument("--output-interval", type=float, help="time between frames; default: the scene's")
     command.add_argument("--jitter", type=float, help="seeded lattice displacement in spacings "

@@ -111,7 +111,7 @@ def execute(run: runs.SceneRun, solver_path: Path) -> RunRecord:
     else:
         text = log.read_text(errors="replace").strip()
         info = {"outcome": "no_run_json", "message": text.splitlines()[-1] if text else
-                solver.EXIT_CODES.get(exit_code, "unexpected exit code")}
+                solver.solver_description().exit_codes.get(exit_code, "unexpected exit code")}
     wall = float(info.get("wall_time_s", elapsed))
     peak = float(info.get("peak_resident_bytes", 0))
     return RunRecord(exit_code, info, wall, peak / 2**20 if peak > 0 else math.nan)
@@ -247,7 +247,7 @@ def measure(case: Case, record: RunRecord) -> dict:
         row["outcome"], row["cause"] = UNSTABLE, str(info.get("message", ""))
     elif record.exit_code != 0:
         row["outcome"] = FAILED
-        row["cause"] = f"exit code {record.exit_code} ({solver.EXIT_CODES.get(record.exit_code, 'unexpected')}): " \
+        row["cause"] = f"exit code {record.exit_code} ({solver.solver_description().exit_codes.get(record.exit_code, 'unexpected')}): " \
                        f"{info.get('message', '')}"
     else:
         row["outcome"] = COMPLETED

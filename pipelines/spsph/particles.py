@@ -7,34 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-# The solver's parameter table (src/core/config.hpp, for_each_parameter): name -> Python type of the value.
-SOLVER_PARAMETER_TYPES: dict[str, type] = {
-    "method": str,
-    "kernel": str,
-    "eta": float,
-    "cfl": float,
-    "start_time": float,
-    "end_time": float,
-    "output_interval": float,
-    "checkpoint_interval": float,
-    "viscosity_alpha": float,
-    "viscosity_beta": float,
-    "viscosity_switch": str,
-    "diffusion_alpha": float,
-    "spsph_variant": str,
-    "diffusion_cfl": float,
-    "h_tolerance": float,
-    "h_min": float,
-    "h_max": float,
-    "dt_min": float,
-    "grad_h": int,
-    "threads": int,
-    "gravity_x": float,
-    "gravity_y": float,
-    "gravity_z": float,
-    "wcsph_delta": float,
-    "wall_slip": str,
-}
+from .solver import solver_description
 
 # Per-particle scalar fields that must be finite and strictly positive.
 _POSITIVE_FIELDS = ("mass", "smoothing_length", "pseudo_mass", "density")
@@ -60,7 +33,7 @@ class Particles:
     region_id: np.ndarray  # (N,) int32, index into region_names
     region_names: list[str]
     materials: list[dict]  # {"name": str, "eos": str, "parameters": {name: float}}
-    parameters: dict  # solver /Parameters, names as in SOLVER_PARAMETER_TYPES
+    parameters: dict  # solver /Parameters: the solver's parameter names (spsph-solver --describe)
     scene_name: str
     scene_text: str = field(default="")
 
@@ -157,11 +130,11 @@ def _check_material(index: int, material: dict) -> None:
 
 
 def _check_parameters(parameters: dict) -> None:
+    declared = solver_description().parameters
     for name, value in parameters.items():
-        if name not in SOLVER_PARAMETER_TYPES:
-            raise ValueError(f"parameters.{name}: unknown solver parameter; valid: "
-                             f"{', '.join(SOLVER_PARAMETER_TYPES)}")
-        expected = SOLVER_PARAMETER_TYPES[name]
+        if name not in declared:
+            raise ValueError(f"parameters.{name}: unknown solver parameter; valid: {', '.join(declared)}")
+        expected = declared[name].type
         if expected is str:
             valid = isinstance(value, str) and bool(value)
         elif expected is int:

@@ -14,25 +14,25 @@ import h5py
 import numpy as np
 
 from . import __version__
-from .particles import SOLVER_PARAMETER_TYPES, Particles
+from .particles import Particles
+from .solver import solver_description
 
-# /PartType0 dataset name -> (Particles field, dtype written).
-_PARTICLE_DATASETS = {
-    "Coordinates": ("position", np.float64),
-    "Velocities": ("velocity", np.float64),
-    "Masses": ("mass", np.float64),
-    "InternalEnergy": ("internal_energy", np.float64),
-    "SmoothingLength": ("smoothing_length", np.float64),
-    "ParticleIDs": ("particle_id", np.int64),
-    "Density": ("density", np.float64),
-    "PseudoMass": ("pseudo_mass", np.float64),
-    "MaterialIDs": ("material_id", np.int32),
-    "RegionIDs": ("region_id", np.int32),
-}
+# The pipeline's own /PartType0 dataset (the solver ignores it): dataset -> (Particles field, dtype).
+_PIPELINE_DATASETS = {"RegionIDs": ("region_id", np.int32)}
+# /PartType0 datasets the pipeline derives rather than stores in Particles.
+_DERIVED_DATASETS = ("ParticleKind",)
 # Datasets a file without them gets defaults for (contract: MaterialIDs default 0); the others are required.
 _OPTIONAL_DATASETS = ("MaterialIDs", "RegionIDs")
 # The contract's default material for files without /Materials (solver option --gamma, default 5/3).
 _DEFAULT_MATERIAL = {"name": "gas", "eos": "ideal_gas", "parameters": {"gamma": 5.0 / 3.0}}
+
+
+def particle_datasets() -> dict[str, tuple[str, type]]:
+    """/PartType0 dataset -> (Particles field, dtype): the solver's field table (--describe) and RegionIDs."""
+    datasets = {field.run_file_dataset: (name, np.dtype(field.type).type)
+                for name, field in solver_description().fields.items()
+                if field.run_file_dataset and field.run_file_dataset not in _DERIVED_DATASETS}
+    return {**datasets, **_PIPELINE_DATASETS}
 
 
 def write_run_file(path: str | os.PathLike, particles: Particles) -> None:
@@ -44,7 +44,7 @@ def write_run_file(path: str | os.PathLike, particles: Particles) -> None:
         with h5py.File(temporary, "w") as out:
             _write_header(out, particles)
             group = out.create_group("PartType0")
-            for dataset, (name, dtype) in _PARTICLE_DATASETS.items():
+            for dataset, (name, dtype) in particle_datasets().items():
                 group.create_dataset(dataset, data=np.asarray(getattr(particles, name), dtype=dtype))
             group.create_dataset("ParticleKind", data=particle_kind(particles))
             materials = out.create_group("Materials")
@@ -81,7 +81,7 @@ def read_run_file(path: str | os.PathLike) -> Particles:
         group = _require(source, "PartType0", path)
         n = int(np.asarray(header["NumPart_Total"])[0]) if "NumPart_Total" in header else None
         fields: dict[str, np.ndarray] = {}
-        for dataset, (name, dtype) in _PARTICLE_DATASETS.items():
+        for dataset, (name, dtype) in particle_datasets().items():
             if dataset in group:
                 fields[name] = _read_dataset(group[dataset], dtype, name in ("position", "velocity"))
             elif dataset in _OPTIONAL_DATASETS:
@@ -127,7 +127,7 @@ def _write_header(out: h5py.File, particles: Particles) -> None:
 
 
 def _parameter_value(name: str, value: object) -> object:
-    kind = SOLVER_PARAMETER_TYPES[name]
+    kind = solver_description().parameters[name].type
     if kind is str:
         return str(value)
     if kind is int:

@@ -9,13 +9,13 @@ import subprocess
 from collections.abc import Sequence
 from pathlib import Path
 
+from . import description
+
 SOLVER_ENVIRONMENT = "SPSPH_SOLVER"
 REPOSITORY_ROOT = Path(__file__).resolve().parents[2]  # pipelines/spsph/solver.py -> repository
 DEFAULT_SOLVER = REPOSITORY_ROOT / "build" / "spsph-solver"
 RUN_JSON = "run.json"
 PVD_NAME = "particles.pvd"  # the frame index (frames.PVD_NAME; repeated to keep this module free of VTK)
-# Exit codes of the solver (contract) and what they mean.
-EXIT_CODES = {0: "completed", 2: "bad input", 3: "unstable", 4: "output error", 5: "interrupted"}
 
 
 class SolverNotFoundError(FileNotFoundError):
@@ -36,6 +36,17 @@ def find_solver() -> Path:
             f"'cmake -S {REPOSITORY_ROOT} -B {REPOSITORY_ROOT / 'build'} && "
             f"cmake --build {REPOSITORY_ROOT / 'build'} -j', or set {SOLVER_ENVIRONMENT} to its path")
     return DEFAULT_SOLVER
+
+
+def solver_description(solver: Path | None = None) -> description.SolverDescription:
+    """What `solver` says of itself (--describe), else find_solver()'s, else (no solver built yet) the checked-in
+    snapshot of the description."""
+    if solver is None:
+        try:
+            solver = find_solver()
+        except SolverNotFoundError:
+            return description.describe(None)
+    return description.describe(solver)
 
 
 def list_methods(solver: Path | None = None) -> list[str]:
@@ -80,7 +91,7 @@ def run(run_file: str | os.PathLike, out_dir: str | os.PathLike, extra_args: Seq
             _, errors = process.communicate()
     if run_json.is_file():
         return process.returncode, json.loads(run_json.read_text())
-    meaning = EXIT_CODES.get(process.returncode, "unexpected exit code")
+    meaning = solver_description(solver).exit_codes.get(process.returncode, "unexpected exit code")
     if log_file is not None:
         errors = Path(log_file).read_text(errors="replace")
         where = f"see {log_file}"

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "app/describe.hpp"
 #include "app/dispatch.hpp"
 #include "app/option_name.hpp"
 #include "core/errors.hpp"
@@ -26,6 +27,7 @@ std::string help_text() {
       << "  --gamma G               ideal-gas gamma for files without /Materials (default 5/3)\n"
       << "  --quiet                 no progress line\n"
       << "  --list-methods          print the registered methods, one per line\n"
+      << "  --describe              print the methods, kernels, parameters, fields and exit codes as JSON\n"
       << "  --version, --help\n\n"
       << "parameters (override /Parameters of the run file):\n";
   RunConfig defaults;
@@ -34,14 +36,19 @@ std::string help_text() {
     def << value;
     std::string left = "  --" + option_name(spec.name) + " V";
     left.resize(26, ' ');
-    std::string choices;
-    for (const auto choice : spec.choices) choices += (choices.empty() ? "" : ", ") + std::string(choice);
-    out << left << spec.help << (choices.empty() ? "" : ": " + choices) << " [default " << def.str() << "]\n";
+    using T = std::decay_t<decltype(value)>;
+    std::string accepts;
+    for (const ChoiceName& choice : spec.choices)
+      accepts += (accepts.empty() ? "" : ", ") + std::string(choice.name);
+    if constexpr (!std::is_same_v<T, std::string>) {
+      if (spec.range.bounded()) accepts = range_text(spec.range, std::is_integral_v<T>);
+    }
+    out << left << spec.help << (accepts.empty() ? "" : ": " + accepts) << " [default " << def.str() << "]\n";
   });
   out << "\nmethods: " << registry_names<AllMethods>() << "\nkernels: " << registry_names<AllKernels>()
       << "\n"
-      << "\nexit codes: 0 done; 2 bad input; 3 unstable (last good frame and checkpoint kept);\n"
-      << "            4 output could not be written; 5 interrupted by SIGINT/SIGTERM (checkpoint written)\n";
+      << "\nexit codes:\n";
+  for (const auto& exit : exit_code_meanings) out << "  " << exit.code << "  " << exit.meaning << "\n";
   return out.str();
 }
 
@@ -52,6 +59,10 @@ int run_solver(const CommandLine& command_line, const std::atomic<int>* stop_sig
   }
   if (command_line.version) {
     std::cout << code_version << "\n";
+    return exit_ok;
+  }
+  if (command_line.describe) {
+    std::cout << solver_description();
     return exit_ok;
   }
   if (command_line.list_methods) {

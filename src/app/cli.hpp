@@ -18,6 +18,7 @@ struct CommandLine {
   bool help = false;
   bool version = false;
   bool list_methods = false;
+  bool describe = false;  // print the solver's description (JSON) and exit
   bool quiet = false;
   std::optional<double> gamma;                   // ideal-gas gamma for files without /Materials
   std::map<std::string, std::string> overrides;  // parameter name -> value text
@@ -32,6 +33,10 @@ void apply_overrides(RunConfig& config, const std::map<std::string, std::string>
 /// Checks every parameter's range (after the run file and the overrides); throws InputError naming the run
 /// file, the parameter and what was expected. `fresh_run`: not a checkpoint, so end_time must follow `time`.
 void check_parameters(const RunConfig& config, const std::string& run_file, bool fresh_run, double time);
+
+/// What a range accepts, as the checks and --help say it: "> 0", "in (0, 1]", "0 or 1" (integers),
+/// with the range's note in parentheses.
+std::string range_text(const Range& range, bool integer);
 
 /// Creates the output folder (and its parents); throws OutputError naming it when that fails.
 void create_output_directory(const std::string& directory);

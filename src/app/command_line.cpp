@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 #include <type_traits>
 
@@ -69,6 +70,8 @@ CommandLine parse_command_line(const std::vector<std::string>& arguments) {
       cl.version = true;
     } else if (arg == "--list-methods") {
       cl.list_methods = true;
+    } else if (arg == "--describe") {
+      cl.describe = true;
     } else if (arg == "--restart") {
       cl.restart = true;
     } else if (arg == "--quiet") {
@@ -82,8 +85,8 @@ CommandLine parse_command_line(const std::vector<std::string>& arguments) {
       const std::string name = arg.substr(2);
       if (std::find(parameter_options.begin(), parameter_options.end(), name) == parameter_options.end()) {
         std::vector<std::string> options = parameter_options;
-        options.insert(options.end(),
-                       {"help", "version", "list-methods", "restart", "quiet", "output", "gamma"});
+        options.insert(options.end(), {"help", "version", "list-methods", "describe", "restart", "quiet",
+                                       "output", "gamma"});
         const std::string near = nearest_name(name, options);
         throw InputError("unknown option " + arg + (near.empty() ? "" : " (did you mean --" + near + "?)") +
                          "; see --help");
@@ -101,7 +104,7 @@ CommandLine parse_command_line(const std::vector<std::string>& arguments) {
       throw InputError("unexpected argument '" + arg + "': only one run file may be given");
     }
   }
-  if (!cl.help && !cl.version && !cl.list_methods && cl.run_file.empty()) {
+  if (!cl.help && !cl.version && !cl.list_methods && !cl.describe && cl.run_file.empty()) {
     throw InputError("missing argument: the run file (HDF5); see --help");
   }
   return cl;
@@ -138,37 +141,46 @@ void check_parameters(const RunConfig& config, const std::string& run_file, bool
     throw InputError(run_file + ": " + parameter_source(name, run_file) + " is '" + value +
                      "', expected one of " + list + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
   };
-  require(config.eta > 0.0, "eta", config.eta, "> 0");
-  require(config.cfl > 0.0 && config.cfl <= 1.0, "cfl", config.cfl, "in (0, 1]");
+  // Every parameter against its declaration in the table: a number's range, a name's choices (the method
+  // and kernel registries are checked where the run picks the types, app/run_dimension.hpp).
+  for_each_parameter(config, [&](const ParameterSpec& spec, const auto& value) {
+    using T = std::decay_t<decltype(value)>;
+    if constexpr (std::is_same_v<T, std::string>) {
+      if (spec.choices_from != ChoicesFrom::table) return;
+      std::vector<std::string> names;
+      for (const ChoiceName& choice : spec.choices) names.emplace_back(choice.name);
+      one_of(spec.name, value, names);
+    } else {
+      const auto number = static_cast<double>(value);
+      require(spec.range.contains(number), spec.name, number, range_text(spec.range, std::is_integral_v<T>));
+    }
+  });
+  // And the conditions between parameters.
   if (fresh_run) {
     require(config.end_time > std::max(config.start_time, time), "end_time", config.end_time,
             "after the start time " + number_text(std::max(config.start_time, time)));
   }
-  require(config.output_interval > 0.0, "output_interval", config.output_interval, "> 0");
-  require(config.checkpoint_interval >= 0.0, "checkpoint_interval", config.checkpoint_interval,
-          ">= 0 (0: at the end only)");
-  require(config.viscosity_alpha >= 0.0, "viscosity_alpha", config.viscosity_alpha, ">= 0");
-  require(config.viscosity_beta >= 0.0, "viscosity_beta", config.viscosity_beta, ">= 0");
-  require(config.diffusion_alpha >= 0.0, "diffusion_alpha", config.diffusion_alpha, ">= 0");
-  require(config.diffusion_cfl > 0.0, "diffusion_cfl", config.diffusion_cfl, "> 0");
-  require(config.h_tolerance > 0.0 && config.h_tolerance < 1.0, "h_tolerance", config.h_tolerance,
-          "in (0, 1)");
-  require(config.h_min >= 0.0, "h_min", config.h_min, ">= 0 (0: 1e-6 of the box)");
-  require(config.h_max >= 0.0, "h_max", config.h_max, ">= 0 (0: from the box)");
   require(config.h_max == 0.0 || config.h_max > config.h_min, "h_max", config.h_max,
           "> h_min = " + number_text(config.h_min));
-  require(config.dt_min >= 0.0, "dt_min", config.dt_min, ">= 0 (0: 1e-9 end_time)");
-  require(config.grad_h == 0 || config.grad_h == 1, "grad_h", config.grad_h, "0 or 1");
-  require(config.threads >= 0, "threads", config.threads, ">= 0 (0: all cores)");
-  // Every parameter with declared choices (the table's; the method and kernel registries are checked where
-  // the run picks the types, app/run_dimension.hpp).
-  for_each_parameter(config, [&](const ParameterSpec& spec, const auto& value) {
-    if constexpr (std::is_same_v<std::decay_t<decltype(value)>, std::string>) {
-      if (spec.choices_from == ChoicesFrom::table) {
-        one_of(spec.name, value, std::vector<std::string>(spec.choices.begin(), spec.choices.end()));
-      }
-    }
-  });
+}
+
+std::string range_text(const Range& range, bool integer) {
+  const bool low = range.lower != -std::numeric_limits<double>::infinity();
+  const bool high = range.upper != std::numeric_limits<double>::infinity();
+  std::string text;
+  if (integer && low && high && !range.lower_open && !range.upper_open && range.upper == range.lower + 1.0) {
+    text = number_text(range.lower) + " or " + number_text(range.upper);
+  } else if (low && high) {
+    text = std::string("in ") + (range.lower_open ? "(" : "[") + number_text(range.lower) + ", " +
+           number_text(range.upper) + (range.upper_open ? ")" : "]");
+  } else if (low) {
+    text = (range.lower_open ? "> " : ">= ") + number_text(range.lower);
+  } else if (high) {
+    text = (range.upper_open ? "< " : "<= ") + number_text(range.upper);
+  } else {
+    text = "any number";
+  }
+  return range.note.empty() ? text : text + " (" + std::string(range.note) + ")";
 }
 
 void create_output_directory(const std::string& directory) {

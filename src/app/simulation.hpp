@@ -113,16 +113,7 @@ class Simulation {
         options_(std::move(options)),
         hydro_(data_.particles, data_.box, data_.config),
         integrator_(hydro_) {
-    if (data_.config.end_time <= data_.state.time && !data_.state.from_checkpoint) {
-      throw InputError("parameter end_time = " + std::to_string(data_.config.end_time) +
-                       " is not after the start time " + std::to_string(data_.state.time));
-    }
-    if (!(data_.config.output_interval > 0.0)) {
-      throw InputError("parameter output_interval must be > 0, got " +
-                       std::to_string(data_.config.output_interval));
-    }
-    if (!(data_.config.cfl > 0.0)) throw InputError("parameter cfl must be > 0");
-    if (!(data_.config.eta > 0.0)) throw InputError("parameter eta must be > 0");
+    // The parameters are those check_parameters accepted (app/command_line.cpp).
     dt_min_ = data_.config.dt_min > 0.0 ? data_.config.dt_min
                                         : 1e-9 * (data_.config.end_time - data_.config.start_time);
     const IntegratedFields integrated = hydro_.integrated_fields();

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <map>
 #include <span>
 #include <string>
@@ -21,11 +22,17 @@ struct Choice {
   std::string_view meaning;
 };
 
-/// The names of a choice table, in its order.
+/// A choice's name and meaning, without its value (for help texts, checks and --describe).
+struct ChoiceName {
+  std::string_view name;
+  std::string_view meaning;
+};
+
+/// The names and meanings of a choice table, in its order.
 template <class Value, std::size_t N>
-constexpr std::array<std::string_view, N> choice_names(const std::array<Choice<Value>, N>& choices) {
-  std::array<std::string_view, N> names{};
-  for (std::size_t k = 0; k < N; ++k) names[k] = choices[k].name;
+constexpr std::array<ChoiceName, N> choice_names(const std::array<Choice<Value>, N>& choices) {
+  std::array<ChoiceName, N> names{};
+  for (std::size_t k = 0; k < N; ++k) names[k] = {choices[k].name, choices[k].meaning};
   return names;
 }
 
@@ -107,12 +114,38 @@ struct RunConfig {
   std::vector<Material> materials{Material{}};
 };
 
+/// The values a number parameter accepts: an interval, each end open or closed (infinite ends: any value),
+/// and what a special value means (e.g. "0: all cores").
+struct Range {
+  double lower = -std::numeric_limits<double>::infinity();
+  bool lower_open = false;
+  double upper = std::numeric_limits<double>::infinity();
+  bool upper_open = false;
+  std::string_view note = {};
+  [[nodiscard]] constexpr bool contains(double value) const {
+    return (lower_open ? value > lower : value >= lower) && (upper_open ? value < upper : value <= upper);
+  }
+  [[nodiscard]] constexpr bool bounded() const {
+    return lower != -std::numeric_limits<double>::infinity() ||
+           upper != std::numeric_limits<double>::infinity();
+  }
+};
+
+/// (lower, infinity) and [lower, infinity).
+constexpr Range greater_than(double lower, std::string_view note = {}) {
+  return {lower, true, std::numeric_limits<double>::infinity(), false, note};
+}
+constexpr Range at_least(double lower, std::string_view note = {}) {
+  return {lower, false, std::numeric_limits<double>::infinity(), false, note};
+}
+
 /// What the parameter table declares of one parameter besides its name and default.
 struct ParameterSpec {
   std::string_view name;
   std::string_view help;
+  Range range = {};  // of a number (its type: the member's)
   ChoicesFrom choices_from = ChoicesFrom::none;
-  std::span<const std::string_view> choices{};  // with ChoicesFrom::table
+  std::span<const ChoiceName> choices{};  // with ChoicesFrom::table
 };
 
 /// Calls f(spec, reference) for every scalar parameter of the run, in a fixed order: the one declaration of
@@ -120,35 +153,45 @@ struct ParameterSpec {
 template <class Config, class F>
 void for_each_parameter(Config& c, F&& f) {
   using P = ParameterSpec;
-  f(P{"method", "SPH formulation (see --list-methods)", ChoicesFrom::methods}, c.method);
-  f(P{"kernel", "smoothing kernel", ChoicesFrom::kernels}, c.kernel);
-  f(P{"eta", "resolution eta: n_i h_i^D = eta^D (1.2348 ~ 15 neighbours in 2D with M4)"}, c.eta);
-  f(P{"cfl", "Courant factor C: dt = 2 C gamma_K h / v_sig"}, c.cfl);
+  const Range any{};
+  f(P{"method", "SPH formulation (see --list-methods)", any, ChoicesFrom::methods}, c.method);
+  f(P{"kernel", "smoothing kernel", any, ChoicesFrom::kernels}, c.kernel);
+  f(P{"eta", "resolution eta: n_i h_i^D = eta^D (1.2348 ~ 15 neighbours in 2D with M4)", greater_than(0.0)},
+    c.eta);
+  f(P{"cfl", "Courant factor C: dt = 2 C gamma_K h / v_sig", Range{0.0, true, 1.0, false}}, c.cfl);
   f(P{"start_time", "physical time of the initial conditions"}, c.start_time);
-  f(P{"end_time", "physical time at which the run stops"}, c.end_time);
-  f(P{"output_interval", "physical time between VTU frames"}, c.output_interval);
-  f(P{"checkpoint_interval", "physical time between HDF5 checkpoints (0: at the end and when stopped only)"},
+  f(P{"end_time", "physical time at which the run stops (after the start time)"}, c.end_time);
+  f(P{"output_interval", "physical time between VTU frames", greater_than(0.0)}, c.output_interval);
+  f(P{"checkpoint_interval", "physical time between HDF5 checkpoints",
+      at_least(0.0, "0: at the end and when stopped only")},
     c.checkpoint_interval);
-  f(P{"viscosity_alpha", "artificial viscosity alpha (Monaghan 1997)"}, c.viscosity_alpha);
-  f(P{"viscosity_beta", "artificial viscosity beta (signal velocity)"}, c.viscosity_beta);
-  f(P{"viscosity_switch", "viscosity switch (cullen_dehnen: alpha is its maximum)", ChoicesFrom::table,
+  f(P{"viscosity_alpha", "artificial viscosity alpha (Monaghan 1997)", at_least(0.0)}, c.viscosity_alpha);
+  f(P{"viscosity_beta", "artificial viscosity beta (signal velocity)", at_least(0.0)}, c.viscosity_beta);
+  f(P{"viscosity_switch", "viscosity switch (cullen_dehnen: alpha is its maximum)", any, ChoicesFrom::table,
       viscosity_switch_names},
     c.viscosity_switch);
-  f(P{"diffusion_alpha", "SPSPH pseudo-density diffusion alpha_D: D = alpha_D h c"}, c.diffusion_alpha);
-  f(P{"spsph_variant", "SPSPH variant of the pseudo-density y", ChoicesFrom::table, spsph_variant_names},
+  f(P{"diffusion_alpha", "SPSPH pseudo-density diffusion alpha_D: D = alpha_D h c", at_least(0.0)},
+    c.diffusion_alpha);
+  f(P{"spsph_variant", "SPSPH variant of the pseudo-density y", any, ChoicesFrom::table, spsph_variant_names},
     c.spsph_variant);
-  f(P{"diffusion_cfl", "explicit diffusion limit: dt <= C_D h^2 / D"}, c.diffusion_cfl);
-  f(P{"h_tolerance", "relative tolerance of the smoothing-length iteration"}, c.h_tolerance);
-  f(P{"h_min", "smallest allowed smoothing length (0: 1e-6 of the box)"}, c.h_min);
-  f(P{"h_max", "largest allowed smoothing length (0: from the box)"}, c.h_max);
-  f(P{"dt_min", "time-step floor below which the run is unstable (0: 1e-9 end_time)"}, c.dt_min);
-  f(P{"grad_h", "1: include the grad-h correction terms, 0: omit them"}, c.grad_h);
-  f(P{"threads", "OpenMP threads (0: all cores)"}, c.threads);
+  f(P{"diffusion_cfl", "explicit diffusion limit: dt <= C_D h^2 / D", greater_than(0.0)}, c.diffusion_cfl);
+  f(P{"h_tolerance", "relative tolerance of the smoothing-length iteration", Range{0.0, true, 1.0, true}},
+    c.h_tolerance);
+  f(P{"h_min", "smallest allowed smoothing length", at_least(0.0, "0: 1e-6 of the box")}, c.h_min);
+  f(P{"h_max", "largest allowed smoothing length (above h_min)", at_least(0.0, "0: from the box")}, c.h_max);
+  f(P{"dt_min", "time-step floor below which the run is unstable", at_least(0.0, "0: 1e-9 end_time")},
+    c.dt_min);
+  f(P{"grad_h", "1: include the grad-h correction terms, 0: omit them", Range{0.0, false, 1.0, false}},
+    c.grad_h);
+  f(P{"threads", "OpenMP threads", at_least(0.0, "0: all cores")}, c.threads);
   f(P{"gravity_x", "uniform gravitational acceleration, x component"}, c.gravity_x);
   f(P{"gravity_y", "uniform gravitational acceleration, y component"}, c.gravity_y);
   f(P{"gravity_z", "uniform gravitational acceleration, z component"}, c.gravity_z);
-  f(P{"wcsph_delta", "WCSPH delta-SPH density diffusion delta (Antuono et al. 2010; 0: off)"}, c.wcsph_delta);
-  f(P{"wall_slip", "wall boundary particles (Adami, Hu & Adams 2012)", ChoicesFrom::table, wall_slip_names},
+  f(P{"wcsph_delta", "WCSPH delta-SPH density diffusion delta (Antuono et al. 2010)",
+      at_least(0.0, "0: off")},
+    c.wcsph_delta);
+  f(P{"wall_slip", "wall boundary particles (Adami, Hu & Adams 2012)", any, ChoicesFrom::table,
+      wall_slip_names},
     c.wall_slip);
 }
 

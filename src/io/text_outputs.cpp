@@ -125,7 +125,8 @@ std::string json_string(const std::string& text) {
   return out + "\"";
 }
 
-/// Re-indents compact JSON produced by JsonObject (objects, strings, numbers; no arrays).
+/// Re-indents compact JSON produced by JsonObject: objects and arrays open a level, and an empty one stays
+/// on its line.
 std::string pretty_json(const std::string& compact, int indent) {
   std::string out;
   int depth = 0;
@@ -151,16 +152,17 @@ std::string pretty_json(const std::string& compact, int indent) {
         out += c;
         break;
       case '{':
+      case '[':
         out += c;
-        if (compact[k + 1] == '}') {
-          out += '}';
-          ++k;
+        if (compact[k + 1] == (c == '{' ? '}' : ']')) {
+          out += compact[++k];
         } else {
           ++depth;
           new_line();
         }
         break;
       case '}':
+      case ']':
         --depth;
         new_line();
         out += c;
@@ -239,6 +241,32 @@ JsonObject& JsonObject::add(const std::string& key, const std::string& value) {
 JsonObject& JsonObject::add(const std::string& key, const JsonObject& value) {
   items_.emplace_back(key, value.str());
   return *this;
+}
+
+JsonObject& JsonObject::add(const std::string& key, const JsonArray& value) {
+  items_.emplace_back(key, value.str());
+  return *this;
+}
+
+JsonArray& JsonArray::push(double value) {
+  items_.push_back(std::isfinite(value) ? exact_number(value) : std::string("null"));
+  return *this;
+}
+
+JsonArray& JsonArray::push(const std::string& value) {
+  items_.push_back(json_string(value));
+  return *this;
+}
+
+JsonArray& JsonArray::push(const JsonObject& value) {
+  items_.push_back(value.str());
+  return *this;
+}
+
+std::string JsonArray::str() const {
+  std::string compact = "[";
+  for (std::size_t k = 0; k < items_.size(); ++k) compact += (k > 0 ? "," : "") + items_[k];
+  return compact + ']';
 }
 
 std::string JsonObject::str(int indent) const {

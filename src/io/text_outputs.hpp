@@ -1,6 +1,7 @@
 // diagnostics.csv and run.json.
 #pragma once
 
+#include <concepts>
 #include <cstdint>
 #include <fstream>
 #include <string>
@@ -25,17 +26,38 @@ class DiagnosticsWriter {
   std::ofstream out_;
 };
 
-/// A flat JSON object built in order; values are numbers, strings or nested objects.
+class JsonArray;
+
+/// A JSON object built in order; values are numbers, booleans, strings, nested objects or arrays.
 class JsonObject {
  public:
   JsonObject& add(const std::string& key, double value);
   JsonObject& add(const std::string& key, std::int64_t value);
   JsonObject& add(const std::string& key, const std::string& value);
   JsonObject& add(const std::string& key, const JsonObject& value);
+  JsonObject& add(const std::string& key, const JsonArray& value);
+  /// A boolean (a template, so that a string literal never converts to it).
+  template <class Bool>
+  requires std::same_as<Bool, bool> JsonObject& add(const std::string& key, Bool value) {
+    items_.emplace_back(key, value ? "true" : "false");
+    return *this;
+  }
   [[nodiscard]] std::string str(int indent = 0) const;
 
  private:
   std::vector<std::pair<std::string, std::string>> items_;  // key, encoded value
+};
+
+/// A JSON array built in order, of the values JsonObject takes.
+class JsonArray {
+ public:
+  JsonArray& push(double value);
+  JsonArray& push(const std::string& value);
+  JsonArray& push(const JsonObject& value);
+  [[nodiscard]] std::string str() const;
+
+ private:
+  std::vector<std::string> items_;  // encoded values
 };
 
 /// Writes text to `path` atomically (temporary file in the same folder, then rename).

@@ -6,7 +6,7 @@ spsph_add_gtest(test_methods test_density.cpp test_conservation.cpp test_spsph_d
 set(spsph_example_definition SPSPH_EXTRA_METHODS_HEADER="methods/example/extra_methods.hpp")
 add_library(spsph_core_example STATIC ${PROJECT_SOURCE_DIR}/src/app/simulation_1d.cpp
             ${PROJECT_SOURCE_DIR}/src/app/simulation_2d.cpp ${PROJECT_SOURCE_DIR}/src/app/simulation_3d.cpp
-            ${PROJECT_SOURCE_DIR}/src/app/cli.cpp)
+            ${PROJECT_SOURCE_DIR}/src/app/cli.cpp ${PROJECT_SOURCE_DIR}/src/app/describe.cpp)
 target_compile_definitions(spsph_core_example PUBLIC ${spsph_example_definition})
 target_include_directories(spsph_core_example PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(spsph_core_example PUBLIC spsph_io spsph_command_line Eigen3::Eigen OpenMP::OpenMP_CXX

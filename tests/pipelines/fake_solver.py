@@ -2,7 +2,9 @@
 
 It does no SPH: every frame holds the run file's particles moved ballistically (x + v t, wrapped into
 the periodic box), with the run file's density and the ideal-gas pressure. Options: --output DIR,
---list-methods, --<parameter> VALUE (end-time and output-interval are honoured, others ignored).
+--describe and --list-methods (the real solver's description, from the snapshot that
+tests/app/test_describe.py keeps equal to it), --<parameter> VALUE (end-time and output-interval are
+honoured, others ignored).
 """
 
 from __future__ import annotations
@@ -17,12 +19,15 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import vtu_frames  # noqa: E402  (found next to this script)
 
-METHODS = ("ssph", "disph", "spsph")
+DESCRIPTION = Path(__file__).resolve().parents[2] / "pipelines" / "spsph" / "solver_description.json"
 
 
 def main(argv: list[str]) -> int:
+    if "--describe" in argv:
+        print(DESCRIPTION.read_text(), end="")
+        return 0
     if "--list-methods" in argv:
-        print("\n".join(METHODS))
+        print("\n".join(method["name"] for method in json.loads(DESCRIPTION.read_text())["methods"]))
         return 0
     options: dict[str, str] = {}
     arguments = list(argv)
@@ -51,16 +56,18 @@ def main(argv: list[str]) -> int:
     gamma_of_particle = np.array([gamma[int(m)] for m in material])
     density = particles["Density"]
     pressure = (gamma_of_particle - 1.0) * density * particles["InternalEnergy"]
+    # Every frame field the run file holds a dataset for (the description's field table), and the pressure.
+    fields = json.loads(DESCRIPTION.read_text())["fields"]
+    stored = {field["name"]: particles[field["run_file_dataset"]] for field in fields
+              if field["in_frames"] and field["run_file_dataset"] in particles}
+    types = {field["name"]: np.dtype(field["type"]) for field in fields}
     for index, time in enumerate(times):
         position = particles["Coordinates"] + particles["Velocities"] * time
         position[:, :dimension] = lower[:dimension] + np.mod(position[:, :dimension] - lower[:dimension],
                                                             size[:dimension])
-        vtu_frames.write_frame(output / f"particles_{index:06d}.vtu", position, {
-            "density": density, "pressure": pressure, "internal_energy": particles["InternalEnergy"],
-            "velocity": particles["Velocities"], "mass": particles["Masses"],
-            "smoothing_length": particles["SmoothingLength"], "pseudo_mass": particles["PseudoMass"],
-            "material_id": material.astype(np.int32), "particle_id": particles["ParticleIDs"].astype(np.int64),
-        }, time)
+        point_data = {name: values.astype(types[name]) for name, values in stored.items()}
+        vtu_frames.write_frame(output / f"particles_{index:06d}.vtu", position, {**point_data, "pressure": pressure},
+                               time)
         vtu_frames.write_pvd(output, times[:index + 1])
     info = {"scene": "fake", "run_file": arguments[0], "method": options.get("method", parameters["method"]),
             "parameters": {key: (value if isinstance(value, str) else float(value)) for key, value in

@@ -27,11 +27,10 @@ def methods() -> list[str]:
     return solver.list_methods() if solver.SOLVER_ENVIRONMENT in os.environ else []
 
 
-def test_scene_loader_knows_exactly_the_solvers_methods():
-    # The loader validates [method] name without running the solver, so it keeps its own list; the solver's
-    # registry (src/methods/registry.hpp) is the source, and this keeps the two equal.
-    from spsph.scene import loader
-    assert sorted(loader.METHODS) == sorted(solver.list_methods())
+def test_the_description_lists_the_methods_of_list_methods():
+    # Scenes are validated against the solver's description (--describe); it names the registry's methods,
+    # in the registry's order, as --list-methods does.
+    assert list(solver.solver_description().method_names) == solver.list_methods()
 
 
 @pytest.mark.parametrize("method", methods())

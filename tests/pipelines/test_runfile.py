@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from conftest import scene_particles
-from spsph.particles import SOLVER_PARAMETER_TYPES
+from spsph.solver import solver_description
 from spsph.runfile import read_run_file, write_run_file
 
 CONTRACT_DATASETS = {  # /PartType0 dataset -> (dtype, per-particle shape)
@@ -73,7 +73,7 @@ def test_layout_matches_the_contract(tmp_path):
         assert parameters["method"] == "spsph" and parameters["kernel"] == "cubic_spline"
         assert parameters["end_time"] == 4.0 and parameters["output_interval"] == 0.1
         assert parameters["eta"] == 1.2348
-        assert set(parameters) <= set(SOLVER_PARAMETER_TYPES)
+        assert set(parameters) <= set(solver_description().parameters)
 
         provenance = run["Provenance"].attrs
         assert "hydrostatic_square" in provenance["scene"]

@@ -399,3 +399,18 @@ def test_definitions_chain_and_reject_bad_names(tmp_path):
     assert "define.sin: 'sin' cannot be defined" in message
     message = error_of(tmp_path, BASE.replace("density = 1.0", 'density = "rho2"') + '\n[define]\nrho1 = 2.0\n')
     assert "region[1].density: in 'rho2': unknown name 'rho2' (did you mean 'rho1'?)" in message
+
+
+@pytest.mark.parametrize("keys, key, expected", [
+    ("cfl = 2.0", "method.cfl", "in (0, 1]"),
+    ("h_tolerance = 1.0", "method.h_tolerance", "in (0, 1)"),
+    ("wcsph_delta = -0.1", "method.wcsph_delta", ">= 0 (0: off)"),
+    ("threads = -1", "method.threads", ">= 0 (0: all cores)"),
+    ("viscosity = { beta = -1.0 }", "method.viscosity.beta", ">= 0"),
+    ("diffusion = { cfl = 0.0 }", "method.diffusion.cfl", "> 0"),
+])
+def test_method_values_the_solver_refuses_fail_at_the_scene_key(tmp_path, keys, key, expected):
+    # The ranges are the solver's own (spsph-solver --describe), so a scene the solver would refuse fails when
+    # it is loaded, naming its key rather than the run file's parameter.
+    message = error_of(tmp_path, BASE + f"\n[method]\n{keys}\n")
+    assert f"{key}: expected" in message and expected in message, message

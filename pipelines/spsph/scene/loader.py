@@ -15,7 +15,8 @@ from . import eos as eos_module
 from .errors import SceneError, closest, did_you_mean
 from .expressions import BUILTIN_CONSTANTS, COORDINATES, FUNCTIONS, Expression, ExpressionError
 from .geometry import BallShape, BoxShape, CylinderShape, HalfSpaceShape, PolygonShape, Shape, Transform
-from .kernels import KERNELS, eta_from_neighbours, support_over_h
+from ..solver import solver_description
+from .kernels import eta_from_neighbours, support_over_h
 from .lattice import LATTICE_KINDS, canonical_lattice
 from .meshes import MeshShape, PointSetShape
 from .model import Atmosphere, Domain, Face, Field, Fields, Material, Region, Resolution, Scene
@@ -23,9 +24,6 @@ from .reference_kinds import validate_reference
 
 SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
 
-METHODS = ("ssph", "disph", "spsph", "wcsph")
-VISCOSITY_SWITCHES = ("none", "balsara", "cullen_dehnen")
-SPSPH_VARIANTS = ("summed", "integrated", "printed_sign")
 BOUNDARY_KINDS = ("periodic", "open", "wall")
 DENSITY_JUMPS = ("equal_spacing", "equal_mass")
 LENGTH_UNITS = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "km": 1e3, "in": 0.0254, "ft": 0.3048}
@@ -147,6 +145,28 @@ class Table:
         if minimum is not None and not value >= minimum:
             raise self.error(name, f"expected a number >= {minimum:g}{f' ({unit})' if unit else ''}, got {value!r}")
         return float(value)
+
+    def solver_number(self, name: str, parameter: str, default: Any = None, unit: str = "") -> float | None:
+        """A number that becomes solver parameter `parameter`, checked against the range the solver declares for
+        it (spsph-solver --describe), so that a scene the solver would refuse fails here, naming this key."""
+        value = self.number(name, default, unit=unit)
+        bounds = solver_description().parameters[parameter].range
+        if value is not None and bounds is not None and not bounds.contains(value):
+            raise self.error(name, f"expected a number {bounds.text}{f' ({unit})' if unit else ''}, got {value!r} "
+                                   f"(the solver's {parameter})")
+        return value
+
+    def solver_integer(self, name: str, parameter: str) -> int | None:
+        """An integer for solver parameter `parameter`, checked against the solver's range as solver_number."""
+        value = self.integer(name, None)
+        bounds = solver_description().parameters[parameter].range
+        if value is not None and bounds is not None and not bounds.contains(value):
+            raise self.error(name, f"expected an integer {bounds.text}, got {value!r} (the solver's {parameter})")
+        return value
+
+    def solver_choice(self, name: str, parameter: str, default: Any = None) -> str | None:
+        """A name for solver parameter `parameter`, one of the choices the solver declares for it."""
+        return self.string(name, default, solver_description().choices(parameter))
 
     def integer(self, name: str, default: Any = _REQUIRED, *, minimum: int | None = None) -> int | None:
         if not self.given(name, default):
@@ -309,8 +329,8 @@ class _SceneBuilder:
         end_time = scene.number("end_time", unit="time")
         if not end_time > start_time:
             raise scene.error("end_time", f"must be greater than scene.start_time ({start_time:g}), got {end_time:g}")
-        output_interval = scene.number("output_interval", above=0.0, unit="time")
-        checkpoint_interval = scene.number("checkpoint_interval", None, minimum=0.0, unit="time")
+        output_interval = scene.solver_number("output_interval", "output_interval", _REQUIRED, unit="time")
+        checkpoint_interval = scene.solver_number("checkpoint_interval", "checkpoint_interval", unit="time")
         self.length_unit = scene.string("length_unit", None, tuple(LENGTH_UNITS))
 
         self.domain_table = self.top.table("domain", SECTION_KEYS["domain"])
@@ -481,52 +501,43 @@ class _SceneBuilder:
         return names.index(name)
 
     def _method(self) -> dict:
+        """The [method] table as solver parameters: names, defaults, ranges and choices are the solver's."""
+        solver = solver_description()
         table = self.top.table("method", SECTION_KEYS["method"]) or Table(self.file, "method", {})
-        kernel = table.string("kernel", "cubic_spline", KERNELS)
-        parameters: dict = {"method": table.string("name", "ssph", METHODS), "kernel": kernel}
+        kernel = table.solver_choice("kernel", "kernel", solver.default("kernel"))
+        parameters: dict = {"method": table.solver_choice("name", "method", solver.default("method")), "kernel": kernel}
         if table.has("eta") and table.has("neighbours"):
             raise table.error("neighbours", "give eta or neighbours, not both")
         if table.has("neighbours"):
             neighbours = table.number("neighbours", above=1.0)
             parameters["eta"] = eta_from_neighbours(kernel, self.dimension, neighbours)
         else:
-            parameters["eta"] = table.number("eta", 1.2348, above=0.0)
-        for name in ("cfl", "h_tolerance", "h_min", "h_max", "dt_min"):
-            value = table.number(name, None, above=0.0) if name in ("cfl", "h_tolerance") else \
-                table.number(name, None, minimum=0.0)
-            if value is not None:
-                parameters[name] = value
-        if table.has("grad_h"):
-            parameters["grad_h"] = int(table.boolean("grad_h", True))
-        wall_slip = table.string("wall_slip", None, ("no_slip", "free_slip"))
-        if wall_slip is not None:
-            parameters["wall_slip"] = wall_slip
-        delta = table.number("wcsph_delta", None, minimum=0.0)
-        if delta is not None:
-            parameters["wcsph_delta"] = delta
-        threads = table.integer("threads", None, minimum=0)
-        if threads is not None:
-            parameters["threads"] = threads
+            parameters["eta"] = table.solver_number("eta", "eta", solver.default("eta"))
+        # Scene key -> solver parameter, for the keys given.
+        numbers = [(table, "cfl", "cfl"), (table, "h_tolerance", "h_tolerance"), (table, "h_min", "h_min"),
+                   (table, "h_max", "h_max"), (table, "dt_min", "dt_min"), (table, "wcsph_delta", "wcsph_delta")]
+        choices = [(table, "wall_slip", "wall_slip")]
         viscosity = table.table("viscosity", SECTION_KEYS["method.viscosity"])
         if viscosity is not None:
-            for key, target in (("alpha", "viscosity_alpha"), ("beta", "viscosity_beta")):
-                value = viscosity.number(key, None, minimum=0.0)
-                if value is not None:
-                    parameters[target] = value
-            switch = viscosity.string("switch", None, VISCOSITY_SWITCHES)
-            if switch is not None:
-                parameters["viscosity_switch"] = switch
+            numbers += [(viscosity, "alpha", "viscosity_alpha"), (viscosity, "beta", "viscosity_beta")]
+            choices.append((viscosity, "switch", "viscosity_switch"))
         diffusion = table.table("diffusion", SECTION_KEYS["method.diffusion"])
         if diffusion is not None:
-            alpha = diffusion.number("alpha", None, minimum=0.0)
-            if alpha is not None:
-                parameters["diffusion_alpha"] = alpha
-            cfl = diffusion.number("cfl", None, above=0.0)
-            if cfl is not None:
-                parameters["diffusion_cfl"] = cfl
-            variant = diffusion.string("variant", None, SPSPH_VARIANTS)
-            if variant is not None:
-                parameters["spsph_variant"] = variant
+            numbers += [(diffusion, "alpha", "diffusion_alpha"), (diffusion, "cfl", "diffusion_cfl")]
+            choices.append((diffusion, "variant", "spsph_variant"))
+        for section, key, parameter in numbers:
+            value = section.solver_number(key, parameter)
+            if value is not None:
+                parameters[parameter] = value
+        for section, key, parameter in choices:
+            value = section.solver_choice(key, parameter)
+            if value is not None:
+                parameters[parameter] = value
+        if table.has("grad_h"):
+            parameters["grad_h"] = int(table.boolean("grad_h", True))
+        threads = table.solver_integer("threads", "threads")
+        if threads is not None:
+            parameters["threads"] = threads
         self.kernel = kernel
         return parameters
 
