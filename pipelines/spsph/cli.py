@@ -1,5 +1,5 @@
-"""The spsph command line: `spsph run <scene>`, `spsph preview <scene>`, `spsph view <run>`, `spsph main`,
-`spsph validate`, `spsph compare <scene>`, `spsph stability`.
+"""The spsph command line: `spsph run <scene>`, `spsph preview <scene>`, `spsph view <run>`, `spsph main`, and
+the studies (studies/): `spsph validate`, `spsph compare <scene>`, `spsph stability`, `spsph liquids`.
 
 Each subcommand is one add_<name>_parser function that registers its arguments and handler; scenes are
 the TOML files of pipelines/scenes/ (or a path to one), built through runs.load_scene.
@@ -13,7 +13,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from . import __version__, compare, main_job, runs, solver, stability, validation, view
+from . import __version__, main_job, runs, solver, view
+from .studies import compare, liquids, stability, validation
 from .scene import SceneError, shipped_scenes, write_preview
 
 
@@ -41,6 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_validate_parser(subcommands)
     add_compare_parser(subcommands)
     add_stability_parser(subcommands)
+    add_liquids_parser(subcommands)
     return parser
 
 
@@ -154,6 +156,17 @@ def add_stability_parser(subcommands: argparse._SubParsersAction) -> None:
     command.set_defaults(handler=_stability_command)
 
 
+def add_liquids_parser(subcommands: argparse._SubParsersAction) -> None:
+    """`spsph liquids`: free surfaces and liquids, every method, against their references."""
+    summary = "free surfaces and liquids: every method against the references"
+    command = subcommands.add_parser("liquids", help=summary, description=liquids.run_study.__doc__)
+    command.add_argument("--out", type=Path, default=Path("runs") / "liquids", help="output folder (runs/liquids)")
+    command.add_argument("--quick", action="store_true", help="the small cases of the test suite, no studies")
+    command.add_argument("--studies-only", action="store_true",
+                         help="only the drop's eta/alpha study and the dam break's study")
+    command.set_defaults(handler=_liquids_command)
+
+
 def _add_scene_arguments(command: argparse.ArgumentParser) -> None:
     command.add_argument("scene", help=f"a scene file (.toml) or a shipped scene: {', '.join(shipped_scenes())}")
     command.add_argument("--method", help="SPH method (spsph-solver --list-methods); default: the scene's")
@@ -254,6 +267,11 @@ def _stability_command(arguments: argparse.Namespace) -> int:
         resolution=arguments.n, end_time=arguments.end_time, jobs=arguments.jobs,
         out_dir=arguments.out or arguments.output_root / "stability")
     return stability.stability(options)[0]
+
+
+def _liquids_command(arguments: argparse.Namespace) -> int:
+    liquids.run_study(arguments.out, quick=arguments.quick, studies_only=arguments.studies_only)
+    return 0
 
 
 def _validate_command(arguments: argparse.Namespace) -> int:

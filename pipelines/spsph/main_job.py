@@ -12,7 +12,8 @@ import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from . import compare, plots, runs, solver, tables
+from . import plots, runs, solver, tables
+from .studies import compare
 from .analysis import row_at, square, write_rows_csv
 from .view import ParaViewError
 

@@ -12,6 +12,7 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
 from . import frames
+from .files import atomic_path
 
 ExactDensity = Callable[[np.ndarray, float], np.ndarray]  # rho_exact(x, t) for 1D runs
 PANEL_INCHES = 4.0
@@ -143,11 +144,6 @@ def _draw_frame(ax, frame: frames.Frame, time: float, norm: Normalize, exact_den
 
 
 def save_png(figure: Figure, out_png: str | os.PathLike) -> None:
-    """Saves as PNG atomically (out.tmp, then rename)."""
-    target = Path(out_png)
-    temporary = target.with_name(target.name + ".tmp")
-    try:
+    """Saves as PNG atomically (files.atomic_path)."""
+    with atomic_path(out_png) as temporary:
         figure.savefig(temporary, format="png", dpi=100)
-        os.replace(temporary, target)
-    finally:
-        temporary.unlink(missing_ok=True)

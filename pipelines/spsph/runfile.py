@@ -14,6 +14,7 @@ import h5py
 import numpy as np
 
 from . import __version__
+from .files import atomic_path
 from .particles import Particles
 from .solver import solver_description
 
@@ -36,11 +37,9 @@ def particle_datasets() -> dict[str, tuple[str, type]]:
 
 
 def write_run_file(path: str | os.PathLike, particles: Particles) -> None:
-    """Validates `particles` and writes them to `path` atomically (path.tmp, then rename)."""
+    """Validates `particles` and writes them to `path` atomically (files.atomic_path)."""
     particles.validate()
-    target = Path(path)
-    temporary = target.with_name(target.name + ".tmp")
-    try:
+    with atomic_path(path) as temporary:
         with h5py.File(temporary, "w") as out:
             _write_header(out, particles)
             group = out.create_group("PartType0")
@@ -62,9 +61,6 @@ def write_run_file(path: str | os.PathLike, particles: Particles) -> None:
             provenance.attrs["code_version"] = f"spsph-pipeline {__version__}"
             provenance.attrs["scene_name"] = particles.scene_name
             provenance.attrs["region_names"] = list(particles.region_names)
-        os.replace(temporary, target)
-    finally:
-        temporary.unlink(missing_ok=True)
 
 
 def particle_kind(particles: Particles) -> np.ndarray:

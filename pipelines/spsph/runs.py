@@ -1,9 +1,12 @@
 """Runs of scenes: a scene file and overrides -> particles -> run file -> solver -> metrics.csv and
-first_last.png; many runs side by side (a few solver processes at a time); the ParaView states."""
+first_last.png; the ParaView states. The one executor of the pipeline: execute (one run) and run_all (many
+side by side, a few solver processes at a time), which every subcommand and study runs the solver through."""
 
 from __future__ import annotations
 
+import math
 import os
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -131,35 +134,67 @@ def finish_run(run: SceneRun, exit_code: int, info: dict) -> RunResult:
     return result
 
 
-def run_scene(run: SceneRun, solver_path: Path) -> RunResult:
-    """Runs the solver (its progress on the terminal), then finish_run."""
-    exit_code, info = solver.run(run.run_file, run.run_dir, run.solver_arguments, solver=solver_path)
-    return finish_run(run, exit_code, info)
+@dataclass
+class RunRecord:
+    """What one solver process did: its exit code, run.json (solver.run's stand-in where it wrote none), and
+    its wall time and peak memory, the solver's own where run.json gives them."""
+
+    exit_code: int
+    info: dict
+    wall_time_s: float
+    peak_memory_mib: float
 
 
-def run_side_by_side(runs: Sequence[SceneRun], solver_path: Path, parallel: int,
-                     on_finished: Callable[[RunResult], None] | None = None) -> list[RunResult]:
-    """Runs the solver on every run, at most `parallel` processes at a time, each writing its output to
-    <run>/solver.log; each run is finished (finish_run, then on_finished) in this thread as it ends.
-    The costliest runs start first (estimated_cost), so that the last to end is a short one. Returns the
-    results in the order of `runs`. Ctrl-C stops the runs not yet started; the running solvers get the
-    signal too and checkpoint."""
-    results: list[RunResult | None] = [None] * len(runs)
-    order = sorted(range(len(runs)), key=lambda index: estimated_cost(runs[index].particles), reverse=True)
-    pool = ThreadPoolExecutor(max_workers=max(1, parallel))
+def execute(run: SceneRun, solver_path: Path, progress: bool = False) -> RunRecord:
+    """Runs the solver on the run's file into its folder: with progress, its progress on the terminal; else
+    its output in <run>/solver.log (for runs side by side)."""
+    start = time.perf_counter()
+    exit_code, info = solver.run(run.run_file, run.run_dir, run.solver_arguments, progress=progress,
+                                 solver=solver_path, log_file=None if progress else run.run_dir / SOLVER_LOG_NAME)
+    wall = float(info.get("wall_time_s", time.perf_counter() - start))
+    peak = float(info.get("peak_resident_bytes", 0))
+    return RunRecord(exit_code, info, wall, peak / 2**20 if peak > 0 else math.nan)
+
+
+def run_all(prepared: Sequence[SceneRun], solver_path: Path, jobs: int,
+            finished: Callable[[int, RunRecord], None] | None = None) -> list[RunRecord]:
+    """Runs every prepared run, at most `jobs` solver processes at a time (execute, output to solver.log), the
+    costliest first (estimated_cost), so that the last to end is a short one; finished(index, record) is called
+    in this thread as each ends. Returns the records in the order of `prepared`. Ctrl-C stops the runs not yet
+    started; the running solvers get the signal too and checkpoint."""
+    records: list[RunRecord | None] = [None] * len(prepared)
+    order = sorted(range(len(prepared)), key=lambda index: estimated_cost(prepared[index].particles), reverse=True)
+    pool = ThreadPoolExecutor(max_workers=max(1, jobs))
     try:
-        futures: dict[Future, int] = {
-            pool.submit(solver.run, runs[index].run_file, runs[index].run_dir, runs[index].solver_arguments, False,
-                        solver_path, runs[index].run_dir / SOLVER_LOG_NAME): index
-            for index in order}
+        futures: dict[Future, int] = {pool.submit(execute, prepared[index], solver_path): index for index in order}
         for future in as_completed(futures):
             index = futures[future]
-            exit_code, info = future.result()
-            results[index] = finish_run(runs[index], exit_code, info)
-            if on_finished is not None:
-                on_finished(results[index])
+            records[index] = future.result()
+            if finished is not None:
+                finished(index, records[index])
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+    return [record for record in records if record is not None]
+
+
+def run_scene(run: SceneRun, solver_path: Path) -> RunResult:
+    """Runs the solver (its progress on the terminal), then finish_run."""
+    record = execute(run, solver_path, progress=True)
+    return finish_run(run, record.exit_code, record.info)
+
+
+def run_side_by_side(prepared: Sequence[SceneRun], solver_path: Path, parallel: int,
+                     on_finished: Callable[[RunResult], None] | None = None) -> list[RunResult]:
+    """run_all, each run finished (finish_run, then on_finished) in this thread as it ends; the results in the
+    order of `prepared`."""
+    results: list[RunResult | None] = [None] * len(prepared)
+
+    def finished(index: int, record: RunRecord) -> None:
+        results[index] = finish_run(prepared[index], record.exit_code, record.info)
+        if on_finished is not None:
+            on_finished(results[index])
+
+    run_all(prepared, solver_path, parallel, finished)
     return [result for result in results if result is not None]
 
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Sequence
-from pathlib import Path
+
+from .files import atomic_path
 
 Column = tuple[str, str]  # (row key, heading)
 
@@ -36,11 +37,6 @@ def markdown_table(rows: Sequence[dict], columns: Sequence[Column]) -> str:
 
 
 def write_text(path: str | os.PathLike, text: str) -> None:
-    """Writes text atomically (path.tmp, then rename)."""
-    target = Path(path)
-    temporary = target.with_name(target.name + ".tmp")
-    try:
+    """Writes text atomically (files.atomic_path)."""
+    with atomic_path(path) as temporary:
         temporary.write_text(text, encoding="utf-8")
-        os.replace(temporary, target)
-    finally:
-        temporary.unlink(missing_ok=True)

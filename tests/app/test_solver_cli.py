@@ -8,6 +8,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+from square_run_file import square_run_file
 
 SOLVER = os.environ.get("SPSPH_SOLVER", "")
 pytestmark = pytest.mark.skipif(not SOLVER, reason="SPSPH_SOLVER not set (ctest always sets it)")
@@ -17,55 +18,8 @@ EXIT_UNSTABLE = 3
 
 
 def square_ic(path: Path, n: int = 16, jitter: float = 0.01, layout: str = "ours") -> None:
-    """The seed's hydrostatic square (METHOD.md section 3) at n x n, in our layout or SWIFT's exactly."""
-    dx = 1.0 / n
-    gamma = 5.0 / 3.0
-    centres = (np.arange(n) + 0.5) * dx
-    x, y = np.meshgrid(centres, centres, indexing="ij")
-    x, y = x.ravel(), y.ravel()
-    dense = (np.abs(x - 0.5) <= 0.25) & (np.abs(y - 0.5) <= 0.25)
-    rng = np.random.default_rng(1)
-    x = (x + jitter * dx * rng.uniform(-1, 1, x.size)) % 1.0
-    y = (y + jitter * dx * rng.uniform(-1, 1, y.size)) % 1.0
-    rho = np.where(dense, 4.0, 1.0)
-    count = x.size
-    pos = np.zeros((count, 3))
-    pos[:, 0], pos[:, 1] = x, y
-    with h5py.File(path, "w") as f:
-        header = f.create_group("Header")
-        header.attrs["Dimension"] = 2
-        header.attrs["NumPart_Total"] = [count, 0, 0, 0, 0, 0]
-        header.attrs["Time"] = 0.0
-        part = f.create_group("PartType0")
-        if layout == "swift":  # exactly as SWIFT's examples/HydroTests/SquareTest_2D/makeIC*.py write it
-            header.attrs["BoxSize"] = [1.0, 1.0, 0.2]
-            header.attrs["NumPart_Total_HighWord"] = [0, 0, 0, 0, 0, 0]
-            header.attrs["Flag_Entropy_ICs"] = [0, 0, 0, 0, 0, 0]
-            part.create_dataset("Coordinates", data=pos, dtype="d")
-            part.create_dataset("Velocities", data=np.zeros((count, 3)), dtype="f")
-            part.create_dataset("Masses", data=(rho * dx * dx).reshape(count, 1), dtype="f")
-            part.create_dataset("SmoothingLength", data=np.full((count, 1), dx), dtype="f")
-            part.create_dataset("InternalEnergy", data=(2.5 / ((gamma - 1) * rho)).reshape(count, 1), dtype="f")
-            part.create_dataset("ParticleIDs", data=np.arange(1, count + 1).reshape(count, 1), dtype="L")
-            return
-        header.attrs["BoxSize"] = [1.0, 1.0, 1.0]
-        part["Coordinates"] = pos
-        part["Velocities"] = np.zeros((count, 3))
-        part["Masses"] = rho * dx * dx
-        part["InternalEnergy"] = 2.5 / ((gamma - 1) * rho)
-        part["SmoothingLength"] = np.full(count, 1.2348 * dx)
-        part["ParticleIDs"] = np.arange(count, dtype=np.int64)
-        part["PseudoMass"] = np.full(count, dx * dx)
-        part["MaterialIDs"] = dense.astype(np.int32)
-        materials = f.create_group("Materials")
-        for k, name in enumerate(["ambient", "dense"]):
-            g = materials.create_group(str(k))
-            g.attrs["name"] = name
-            g.attrs["eos"] = "ideal_gas"
-            g.attrs["gamma"] = gamma
-        params = f.create_group("Parameters")
-        params.attrs["end_time"] = 0.1
-        params.attrs["output_interval"] = 0.05
+    """The seed's hydrostatic square at n x n, in our layout or SWIFT's exactly (tests/support)."""
+    square_run_file(path, n=n, jitter=jitter, layout=layout)
 
 
 def run(*args: str) -> subprocess.CompletedProcess:

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from conftest import scene_particles
-from spsph import cli, frames, runfile, runs, solver, validation
+from spsph import cli, frames, runfile, runs, solver
+from spsph.studies import validation
 
 LAUNCHER = Path(__file__).resolve().parents[2] / "pipelines" / "bin" / "spsph"
 
@@ -230,3 +231,11 @@ def test_launcher_works_through_a_symlink(tmp_path):
         assert command in result.stdout
     assert LAUNCHER.read_text().startswith("#!/usr/bin/python3\n")
     assert os.access(LAUNCHER, os.X_OK) or sys.platform == "win32"
+
+
+@pytest.mark.parametrize("study", ["compare", "stability", "liquids", "validate"])
+def test_every_study_is_a_subcommand_with_help(study, capsys):
+    with pytest.raises(SystemExit) as caught:
+        cli.main([study, "--help"])
+    assert caught.value.code == 0
+    assert f"usage: spsph {study}" in capsys.readouterr().out

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from matplotlib import image
 
-from spsph import cli, compare, solver
+from spsph import cli, solver
+from spsph.studies import compare
 from spsph.analysis.references import gresho_vphi, monaghan_semi_axis
 from spsph.scene import SceneError, load_scene
 

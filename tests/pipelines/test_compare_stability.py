@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from matplotlib import image
 
-from spsph import cli, solver, stability
+from spsph import cli, solver
+from spsph.studies import stability
 from spsph.scene import load_scene
 
 pytestmark = pytest.mark.skipif(solver.SOLVER_ENVIRONMENT not in os.environ,

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from spsph import frames, solver
-from spsph.analysis import liquids
+from spsph.studies import liquids
 from spsph.scene import build_particles, load_scene
 
 pytestmark = pytest.mark.skipif(solver.SOLVER_ENVIRONMENT not in os.environ, reason="needs the built solver")

@@ -7,4 +7,4 @@ add_test(NAME reliability.instabilities
          COMMAND ${SPSPH_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_instabilities.py)
 set_tests_properties(reliability.bad_inputs reliability.interruptions reliability.instabilities PROPERTIES
                      LABELS python
-                     ENVIRONMENT "SPSPH_SOLVER=$<TARGET_FILE:spsph-solver>;PYTHONPATH=${CMAKE_SOURCE_DIR}/pipelines:${CMAKE_CURRENT_SOURCE_DIR}")
+                     ENVIRONMENT "SPSPH_SOLVER=$<TARGET_FILE:spsph-solver>;PYTHONPATH=${CMAKE_SOURCE_DIR}/pipelines:${CMAKE_CURRENT_SOURCE_DIR}:${CMAKE_SOURCE_DIR}/tests/support")

@@ -10,44 +10,16 @@ import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
 import h5py
-import numpy as np
+from square_run_file import square_run_file as shared_square_run_file
 
 SOLVER = os.environ.get("SPSPH_SOLVER", "")
-GAMMA = 5.0 / 3.0
 
 
 def square_run_file(path: Path, n: int = 16, jitter: float = 0.05, periodic: bool = True,
                     end_time: float = 0.05, output_interval: float = 0.01) -> Path:
-    """The hydrostatic square (METHOD.md section 3) at n x n in our layout, with a seeded jitter."""
-    dx = 1.0 / n
-    centres = (np.arange(n) + 0.5) * dx
-    x, y = (a.ravel() for a in np.meshgrid(centres, centres, indexing="ij"))
-    dense = (np.abs(x - 0.5) <= 0.25) & (np.abs(y - 0.5) <= 0.25)
-    rng = np.random.default_rng(7)
-    x = x + jitter * dx * rng.uniform(-1, 1, x.size)
-    y = y + jitter * dx * rng.uniform(-1, 1, y.size)
-    rho = np.where(dense, 4.0, 1.0)
-    count = x.size
-    with h5py.File(path, "w") as f:
-        header = f.create_group("Header")
-        header.attrs["Dimension"] = 2
-        header.attrs["BoxSize"] = [1.0, 1.0, 1.0]
-        header.attrs["NumPart_Total"] = [count, 0, 0, 0, 0, 0]
-        header.attrs["Periodic"] = [1, 1, 1] if periodic else [0, 0, 0]
-        part = f.create_group("PartType0")
-        part["Coordinates"] = np.column_stack([x, y, np.zeros(count)])
-        part["Velocities"] = np.zeros((count, 3))
-        part["Masses"] = rho * dx * dx
-        part["InternalEnergy"] = 2.5 / ((GAMMA - 1) * rho)
-        part["ParticleIDs"] = np.arange(1, count + 1, dtype=np.int64)
-        material = f.create_group("Materials").create_group("0")
-        material.attrs["name"] = "gas"
-        material.attrs["eos"] = "ideal_gas"
-        material.attrs["gamma"] = GAMMA
-        params = f.create_group("Parameters")
-        params.attrs["end_time"] = end_time
-        params.attrs["output_interval"] = output_interval
-    return path
+    """The hydrostatic square at n x n with what the solver requires alone and a seeded jitter (tests/support)."""
+    return shared_square_run_file(path, n=n, jitter=jitter, layout="minimal", seed=7, periodic=periodic,
+                                  end_time=end_time, output_interval=output_interval)
 
 
 def run_solver(*args: str, timeout: float = 300, **kwargs) -> subprocess.CompletedProcess:

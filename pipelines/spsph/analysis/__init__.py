@@ -4,25 +4,34 @@ from __future__ import annotations
 
 import csv
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
+from ..files import atomic_path
 
-def write_rows_csv(path: str | os.PathLike, rows: list[dict]) -> None:
-    """Writes rows (dicts with the same keys, in order) as CSV atomically (path.tmp, then rename)."""
-    if not rows:
+
+def write_rows_csv(path: str | os.PathLike, rows: list[dict], columns: Sequence[str] | None = None) -> None:
+    """Writes rows (dicts with the same keys, in order) as CSV atomically (files.atomic_path); the columns are
+    the first row's keys unless given (then the rows may be none)."""
+    if not rows and columns is None:
         raise ValueError(f"{path}: no rows to write")
-    target = Path(path)
-    temporary = target.with_name(target.name + ".tmp")
-    try:
-        with open(temporary, "w", newline="") as out:
-            writer = csv.DictWriter(out, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows({key: _format(value) for key, value in row.items()} for row in rows)
-        os.replace(temporary, target)
-    finally:
-        temporary.unlink(missing_ok=True)
+    with atomic_path(path) as temporary, open(temporary, "w", newline="") as out:
+        writer = csv.DictWriter(out, fieldnames=list(columns if columns is not None else rows[0]))
+        writer.writeheader()
+        writer.writerows({key: _format(value) for key, value in row.items()} for row in rows)
+
+
+def max_pressure_clamps(run_dir: str | os.PathLike) -> int:
+    """The most particles whose pressure the solver clamped in one step (diagnostics.csv pressure_clamps), 0
+    without a diagnostics file."""
+    path = Path(run_dir) / "diagnostics.csv"
+    if not path.is_file():
+        return 0
+    with open(path, newline="") as source:
+        values = [float(row.get("pressure_clamps") or 0) for row in csv.DictReader(source)]
+    return int(max(values, default=0))
 
 
 def _format(value: object) -> object:

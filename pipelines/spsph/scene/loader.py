@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import math
+from dataclasses import dataclass
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -70,6 +71,16 @@ _ALTERNATIVES = {"spacing": ("particles_per_unit_length",), "particles_per_unit_
                  "eta": ("neighbours",), "neighbours": ("eta",), "pressure": ("internal_energy",),
                  "internal_energy": ("pressure",), "density_ratio": ("density",)}
 _REQUIRED = object()
+
+
+@dataclass(frozen=True)
+class LoadedScene(Scene):
+    """A Scene as validate_scene made it, which can be validated again with more dotted keys."""
+
+    def with_overrides(self, overrides: dict) -> LoadedScene:
+        """The same scene file with dotted keys replaced, e.g. {"resolution.spacing": 0.01}."""
+        return validate_scene(self.path, self.text, {**self.overrides, **overrides})
+
 
 
 def _type_name(value: Any) -> str:
@@ -364,7 +375,7 @@ class _SceneBuilder:
         if not isinstance(reference, dict):
             raise SceneError(self.file, "reference", f"expected a table, got {_type_name(reference)}")
         validate_reference(self.file, reference)
-        return Scene(path=self.path, file=self.file, text=self.text, raw=self.raw, overrides=dict(self.overrides),
+        return LoadedScene(path=self.path, file=self.file, text=self.text, raw=self.raw, overrides=dict(self.overrides),
                      name=name, description=scene.string("description", ""), dimension=self.dimension,
                      length_unit=self.length_unit, domain=domain, resolution=self.resolution,
                      materials=self.materials, regions=regions, walls=walls, gravity=gravity,

@@ -120,7 +120,8 @@ class Atmosphere:
 
 @dataclass(frozen=True)
 class Scene:
-    """A loaded, validated scene. raw is the TOML table after overrides; text the file's text."""
+    """A loaded, validated scene. raw is the TOML table after overrides; text the file's text. The loader's
+    scenes (loader.LoadedScene) also take more overrides (with_overrides)."""
 
     path: Path
     file: str
@@ -140,9 +141,3 @@ class Scene:
     atmosphere: Atmosphere | None
     parameters: dict  # solver /Parameters
     reference: dict = field(default_factory=dict)
-
-    def with_overrides(self, overrides: dict) -> Scene:
-        """The same scene file with dotted keys replaced, e.g. {"resolution.spacing": 0.01}."""
-        from .loader import validate_scene
-
-        return validate_scene(self.path, self.text, {**self.overrides, **overrides})

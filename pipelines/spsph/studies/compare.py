@@ -4,35 +4,33 @@ particle-step and peak memory of each solver process. Writes compare.csv, error_
 wall time, the Pareto front marked), convergence.png (error against resolution, fitted orders) and
 report.md into <output-root>/compare/<scene>/.
 
-Runs go side by side, one single-threaded solver per job (default: one job per core). The peak memory is
-the solver process's own high-water mark, which it writes to run.json (peak_resident_bytes, VmHWM): ru_maxrss
-from wait4 would include the forking Python process's resident set, which exec carries over on Linux.
+Runs go side by side through runs.run_all, one single-threaded solver per job (default: one job per core).
+The peak memory is the solver process's own high-water mark, which it writes to run.json
+(peak_resident_bytes, VmHWM): ru_maxrss from wait4 would include the forking Python process's resident set,
+which exec carries over on Linux.
 """
 
 from __future__ import annotations
 
 import itertools
-import json
 import math
 import os
-import subprocess
 import sys
-import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from . import runs, solver, tables
-from .plots import save_png
-from .analysis import write_rows_csv
-from .analysis.references import ReferenceError, reference_time, score_run
-from .analysis.sod import convergence_order
-from .scene import Scene
-from .scene import load_scene as load_scene_file
+from .. import runs, solver, tables
+from ..analysis import write_rows_csv
+from ..analysis.references import ReferenceError, reference_time, score_run
+from ..analysis.sod import convergence_order
+from ..plots import save_png
+from ..runs import RunRecord
+from ..scene import Scene
+from ..scene import load_scene as load_scene_file
 
 CSV_NAME = "compare.csv"
 ERROR_CHART = "error_vs_cost.png"
@@ -81,55 +79,6 @@ def parse_list(text: str, what: str, convert: Callable[[str], object] = str) -> 
     if not values:
         raise ValueError(f"{what} {text!r}: expected a comma-separated list")
     return values
-
-
-@dataclass
-class RunRecord:
-    """What one solver process did: its exit code, run.json, wall time and peak memory."""
-
-    exit_code: int
-    info: dict
-    wall_time_s: float
-    peak_memory_mib: float
-
-
-def execute(run: runs.SceneRun, solver_path: Path) -> RunRecord:
-    """Runs the solver on run.run_file into run.run_dir (output to <run>/solver.log). The wall time and the
-    peak resident memory are the solver's own (run.json) when it wrote one."""
-    command = [os.fspath(solver_path), "--output", os.fspath(run.run_dir), *run.solver_arguments,
-               os.fspath(run.run_file)]
-    (run.run_dir / solver.RUN_JSON).unlink(missing_ok=True)
-    (run.run_dir / solver.PVD_NAME).unlink(missing_ok=True)
-    log = run.run_dir / runs.SOLVER_LOG_NAME
-    start = time.perf_counter()
-    with open(log, "w") as stream:
-        exit_code = subprocess.run(command, stdout=stream, stderr=subprocess.STDOUT).returncode
-    elapsed = time.perf_counter() - start
-    run_json = run.run_dir / solver.RUN_JSON
-    if run_json.is_file():
-        info = json.loads(run_json.read_text())
-    else:
-        text = log.read_text(errors="replace").strip()
-        info = {"outcome": "no_run_json", "message": text.splitlines()[-1] if text else
-                solver.solver_description().exit_codes.get(exit_code, "unexpected exit code")}
-    wall = float(info.get("wall_time_s", elapsed))
-    peak = float(info.get("peak_resident_bytes", 0))
-    return RunRecord(exit_code, info, wall, peak / 2**20 if peak > 0 else math.nan)
-
-
-def run_all(prepared: Sequence[runs.SceneRun], solver_path: Path, jobs: int,
-            finished: Callable[[int, RunRecord], None]) -> None:
-    """Runs every prepared run, `jobs` at a time, the costliest first; finished(index, record) is called in
-    this thread as each ends."""
-    order = sorted(range(len(prepared)), key=lambda index: runs.estimated_cost(prepared[index].particles),
-                   reverse=True)
-    pool = ThreadPoolExecutor(max_workers=max(1, jobs))
-    try:
-        futures: dict[Future, int] = {pool.submit(execute, prepared[index], solver_path): index for index in order}
-        for future in as_completed(futures):
-            finished(futures[future], future.result())
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
 
 
 @dataclass
@@ -203,7 +152,7 @@ def compare(options: CompareOptions, report: Callable[[str], None] = print) -> t
                f"{row['cost_per_particle_step_s'] * 1e9:.3g} ns/particle-step, {row['peak_memory_mib']:.0f} MiB")
         sys.stdout.flush()
 
-    run_all([case.run for case in cases], solver_path, jobs, finished)
+    runs.run_all([case.run for case in cases], solver_path, jobs, finished)
     rows = [case.row for case in cases]
     written = write_outputs(rows, out, scene)
     report("written: " + ", ".join(str(path) for path in written))

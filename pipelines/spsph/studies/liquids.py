@@ -2,28 +2,29 @@
 atmosphere, run for every method with and without an atmosphere, scored against their references, and
 every outcome (failures included) recorded as one CSV row (the stability map's data).
 
-    from spsph.analysis import liquids
+    from spsph.studies import liquids
     rows = liquids.run_matrix(output_root, cases=liquids.TEST_CASES)   # writes liquids.csv
+
+`spsph liquids` runs the full set (run_study).
 """
 
 from __future__ import annotations
 
-import csv
 import math
-import os
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from .. import frames, runfile, solver
+from .. import frames, runs, solver
+from ..analysis import max_pressure_clamps, references, write_rows_csv
 from ..plots import save_png
-from ..scene import build_particles, load_scene
-from . import references
+from ..scene import SCENES_DIR, build_particles, load_scene
 
-SCENES = Path(__file__).resolve().parents[2] / "scenes"
+SCENES = SCENES_DIR  # the shipped scenes
 CSV_COLUMNS = ("case", "scene", "method", "atmosphere", "particles", "outcome", "failure", "message", "time",
                "steps", "pressure_clamps", "wall_crossings", "atmosphere_escaped", "metric", "value", "reference",
                "error", "tolerance", "within_tolerance", "central_pressure_over_rho", "central_pressure_reference",
@@ -95,15 +96,6 @@ def classify_failure(info: dict) -> str:
         if key in message:
             return name
     return "no_run" if outcome == "no_run_json" else "other"
-
-
-def _max_pressure_clamps(run_dir: Path) -> int:
-    path = run_dir / "diagnostics.csv"
-    if not path.is_file():
-        return 0
-    with open(path) as stream:
-        values = [float(row["pressure_clamps"]) for row in csv.DictReader(stream) if row.get("pressure_clamps")]
-    return int(max(values, default=0.0))
 
 
 @dataclass
@@ -254,14 +246,13 @@ def run_case(case: Case, method: str, output_root: Path, threads: int = 1) -> di
     scene = load_scene(scene_with_atmosphere(case, folder)).with_overrides({**case.overrides, "method.name": method})
     particles = build_particles(scene, report=lambda _: None)
     particles.parameters["threads"] = threads
-    runfile.write_run_file(folder / "run.h5", particles)
-    exit_code, info = solver.run(folder / "run.h5", folder, (), progress=False)
+    info = runs.execute(runs.prepare_run(scene, particles, folder), solver.find_solver()).info
     row = {"case": case.name, "scene": case.scene, "method": method,
            "atmosphere": _atmosphere_label(particles),
            "particles": particles.count, "outcome": info.get("outcome", "unknown"),
            "failure": classify_failure(info), "message": str(info.get("message", ""))[:200],
            "time": info.get("time", ""), "steps": info.get("steps", ""),
-           "pressure_clamps": _max_pressure_clamps(folder), "wall_time_s": info.get("wall_time_s", "")}
+           "pressure_clamps": max_pressure_clamps(folder), "wall_time_s": info.get("wall_time_s", "")}
     fr = _frames(folder, particles)
     tolerance = TOLERANCES[case.scene]
     row.update(wall_crossings="", atmosphere_escaped="", metric="", value="", reference="", error="",
@@ -302,13 +293,8 @@ def run_matrix(output_root: Path, cases: tuple[Case, ...], methods: list[str] | 
 
 
 def write_csv(target: Path, rows: list[dict], columns: tuple[str, ...] | list[str] = CSV_COLUMNS) -> None:
-    """The rows as CSV (columns: the matrix's by default), written to a temporary name and renamed."""
-    temporary = target.with_name(target.name + ".tmp")
-    with open(temporary, "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=columns)
-        writer.writeheader()
-        writer.writerows(rows)
-    os.replace(temporary, target)
+    """The rows as CSV (columns: the matrix's by default), written atomically (analysis.write_rows_csv)."""
+    write_rows_csv(target, rows, columns)
 
 
 def best(rows: list[dict], case: str) -> dict:
@@ -534,18 +520,19 @@ def plot_dam_break_study(curves: dict, rows: list[dict], references: tuple, targ
     save_png(figure, target)
 
 
-if __name__ == "__main__":
-    import sys
-
-    root = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("runs/liquids")
-    if "--studies" in sys.argv:  # only the drop's eta/alpha and the dam break's studies (the full set ends so)
-        for result in eta_study(root) + dam_break_study(root):
-            print(result)
-        sys.exit(0)
-    for result in run_matrix(root, TEST_CASES if "--quick" in sys.argv else VALIDATION_CASES):
-        print(",".join(str(result[key]) for key in ("case", "method", "outcome", "failure", "value", "reference",
-                                                    "error", "pressure_clamps", "wall_crossings",
-                                                    "atmosphere_escaped")))
-    if "--quick" not in sys.argv:
-        for result in eta_study(root) + dam_break_study(root):
-            print(result)
+def run_study(output_root: Path, quick: bool = False, studies_only: bool = False,
+              report: Callable[[str], None] = print) -> None:
+    """`spsph liquids`: the elliptical drop, the water column, the dam break and the gas disc in a thin
+    atmosphere, with every method the solver lists, with and without an atmosphere, each scored against its
+    reference: <out>/liquids.csv, one row per run (failures included; TEST_CASES when quick, else
+    VALIDATION_CASES), one line per run on the terminal; then (unless quick) the drop's eta and alpha study
+    (elliptical_drop_eta.csv, .png) and the dam break's resolution study (dam_break_study.csv,
+    dam_break_front.png); with studies_only, those alone."""
+    if not studies_only:
+        for result in run_matrix(output_root, TEST_CASES if quick else VALIDATION_CASES):
+            report(",".join(str(result[key]) for key in ("case", "method", "outcome", "failure", "value", "reference",
+                                                         "error", "pressure_clamps", "wall_crossings",
+                                                         "atmosphere_escaped")))
+    if studies_only or not quick:
+        for result in eta_study(output_root) + dam_break_study(output_root):
+            report(str(result))

@@ -20,7 +20,6 @@ that is physics, and only the failures above count.
 
 from __future__ import annotations
 
-import csv
 import math
 import os
 from collections.abc import Callable, Sequence
@@ -32,9 +31,10 @@ from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from . import compare, frames, runs, solver, tables
-from .plots import save_png
-from .analysis import write_rows_csv
+from .. import frames, runs, solver, tables
+from ..analysis import max_pressure_clamps, write_rows_csv
+from ..plots import save_png
+from ..runs import RunRecord
 
 CONTRASTS = (1.0, 4.0, 10.0, 100.0, 1e3, 1e6)
 INTERFACES = ("contact", "thin_atmosphere", "vacuum")
@@ -177,7 +177,7 @@ def stability(options: StabilityOptions, report: Callable[[str], None] = print) 
            f"{jobs} at a time, into {out}")
     done = 0
 
-    def finished(index: int, record: compare.RunRecord) -> None:
+    def finished(index: int, record: RunRecord) -> None:
         nonlocal done
         done += 1
         cell = cells[index]
@@ -185,7 +185,7 @@ def stability(options: StabilityOptions, report: Callable[[str], None] = print) 
         report(f"[{done}/{len(cells)}] {cell.interface} contrast {cell.contrast:g} {cell.entry.label}: "
                f"{cell.row['outcome']}" + (f" ({cell.row['cause']})" if cell.row["cause"] else ""))
 
-    compare.run_all([cell.run for cell in cells], solver_path, jobs, finished)
+    runs.run_all([cell.run for cell in cells], solver_path, jobs, finished)
     rows = [cell.row for cell in cells]
     write_rows_csv(out / CSV_NAME, rows)
     stability_map_png(rows, out / MAP_NAME)
@@ -207,16 +207,7 @@ def _prepare(cell: Cell, options: StabilityOptions, out: Path) -> runs.SceneRun:
                             ["--threads", "1", *cell.entry.solver_arguments()])
 
 
-def _max_pressure_clamps(run_dir: Path) -> int:
-    path = run_dir / "diagnostics.csv"
-    if not path.is_file():
-        return 0
-    with open(path, newline="") as source:
-        values = [float(row.get("pressure_clamps") or 0) for row in csv.DictReader(source)]
-    return int(max(values, default=0))
-
-
-def judge(cell: Cell, record: compare.RunRecord) -> dict:
+def judge(cell: Cell, record: RunRecord) -> dict:
     """The CSV row of one run: outcome, cause and the measured quantities behind them."""
     run = cell.run
     particles = run.particles
@@ -224,7 +215,7 @@ def judge(cell: Cell, record: compare.RunRecord) -> dict:
     row = {"interface": cell.interface, "contrast": cell.contrast, "method": cell.entry.label,
            "particles": particles.count, "outcome": IN_BOUNDS, "cause": "", "exit_code": record.exit_code,
            "steps": float(record.info.get("steps", math.nan)), "wall_time_s": record.wall_time_s,
-           "pressure_clamps": _max_pressure_clamps(run.run_dir), "crossing_fraction": math.nan,
+           "pressure_clamps": max_pressure_clamps(run.run_dir), "crossing_fraction": math.nan,
            "atmosphere_coverage": math.nan, "disc_density_change": math.nan}
     if record.exit_code == 3:
         row["outcome"], row["cause"] = UNSTABLE, str(record.info.get("message", "exit code 3"))

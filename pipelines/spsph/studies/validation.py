@@ -20,9 +20,9 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import plots, runs, solver, tables
-from .analysis import row_at, sod, square, write_rows_csv
-from .scene import load_scene as load_scene_file
+from .. import plots, runs, solver, tables
+from ..analysis import row_at, sod, square, write_rows_csv
+from ..scene import load_scene as load_scene_file
 
 SQUARE_SCENE = "hydrostatic_square"
 SOD_SCENE = "sod_1d"

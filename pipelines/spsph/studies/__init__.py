@@ -1,0 +1,8 @@
+"""The studies: each runs a set of scenes through the one executor (runs.run_all, runs.execute) and writes its
+CSV, charts and report; each is an `spsph` subcommand (cli.py).
+
+- compare: methods x resolutions x parameters, error against cost (`spsph compare`)
+- stability: density contrast x interface x method (`spsph stability`)
+- liquids: free surfaces and liquids against their references (`spsph liquids`)
+- validation: the long validation runs (`spsph validate`)
+"""
