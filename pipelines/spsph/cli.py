@@ -51,9 +51,14 @@ def add_run_parser(subcommands: argparse._SubParsersAction) -> None:
     command = subcommands.add_parser("run", help="run one scene with one method",
                                      description="Builds the scene, writes <output-root>/<scene>/<method>/run.h5, "
                                      "runs the solver there and writes metrics.csv, first_last.png and the "
-                                     "ParaView state inspect.pvsm.")
+                                     "ParaView state inspect.pvsm. With --resume, continues that folder's latest "
+                                     "checkpoint instead (after a kill or a full disk, or to a later --end-time), "
+                                     "building nothing again.")
     _add_scene_arguments(command)
     _add_solver_arguments(command)
+    command.add_argument("--resume", action="store_true",
+                         help="continue the run folder's latest checkpoint (spsph-solver --restart); with "
+                         "--end-time, to that later time")
     command.set_defaults(handler=_run_command)
 
 
@@ -212,9 +217,19 @@ def _solver_arguments(arguments: argparse.Namespace) -> list[str]:
 
 def _run_command(arguments: argparse.Namespace) -> int:
     solver_path = solver.find_solver()
-    scene, particles = runs.load_scene(arguments.scene, _scene_options(arguments), force=arguments.force)
-    run = runs.prepare_run(scene, particles, runs.default_run_dir(arguments.output_root, particles),
-                           _solver_arguments(arguments))
+    if arguments.resume:
+        run = runs.resume_run(arguments.scene, _scene_options(arguments), arguments.output_root,
+                              _solver_arguments(arguments))
+        done = runs.completed_time(run)
+        if done is not None and (arguments.end_time is None or arguments.end_time <= done):
+            print(f"{run.run_dir}: already completed to t = {done:g}; nothing to resume (a later --end-time "
+                  "continues it)")
+            return 0
+        print(f"resuming {run.run_dir} from {run.solver_input.name}")
+    else:
+        scene, particles = runs.load_scene(arguments.scene, _scene_options(arguments), force=arguments.force)
+        run = runs.prepare_run(scene, particles, runs.default_run_dir(arguments.output_root, particles),
+                               _solver_arguments(arguments))
     result = runs.run_scene(run, solver_path)
     print("\n".join(runs.summary_lines(result)))
     if result.has_frames and not arguments.no_states:

@@ -4,6 +4,7 @@ side by side, a few solver processes at a time), which every subcommand and stud
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import time
@@ -80,14 +81,20 @@ class SceneRun:
     """One run, ready to start: its run file is written."""
 
     scene: Scene
-    particles: Particles
+    particles: Particles  # the initial particles (the run file's)
     run_dir: Path
     solver_arguments: list[str]
+    start_file: Path | None = None  # what the solver reads: the run file, or a checkpoint when resuming
 
     @property
     def run_file(self) -> Path:
         """<run_dir>/run.h5."""
         return self.run_dir / RUN_FILE_NAME
+
+    @property
+    def solver_input(self) -> Path:
+        """The file the solver starts from."""
+        return self.start_file or self.run_file
 
 
 @dataclass
@@ -124,6 +131,42 @@ def default_run_dir(output_root: Path, particles: Particles) -> Path:
     return output_root / particles.scene_name / particles.parameters["method"]
 
 
+# What --resume continues as it was built: the options that would change the particles or the frames' cadence.
+_BUILD_OPTIONS = {"n": "--n", "kernel": "--kernel", "jitter": "--jitter", "output_interval": "--output-interval"}
+
+
+def resume_run(scene: str | os.PathLike, options: SceneOptions, output_root: Path,
+               solver_arguments: Sequence[str] = ()) -> SceneRun:
+    """The run folder <output_root>/<scene>/<method>/ continued from its latest checkpoint (the solver's
+    --restart), after a kill, a full disk or with a later end time (options.end_time): the scene is read for
+    its name and method only, and neither the particles nor the run file are built again. ValueError when an
+    option would need a new run file, or when the folder has no checkpoint."""
+    changed = [flag for name, flag in _BUILD_OPTIONS.items() if getattr(options, name) is not None]
+    if options.overrides:
+        changed.append("--set")
+    if changed:
+        raise ValueError(f"--resume continues the run as it was built, so {', '.join(changed)} cannot apply "
+                         "(only --method, --end-time, --threads and --solver-arg can)")
+    loaded = load_scene_file(scene)
+    run_dir = output_root / loaded.name / (options.method or loaded.parameters["method"])
+    checkpoints = sorted(run_dir.glob("checkpoint_*.h5"))  # checkpoint_%09d: in step order
+    if not checkpoints or not (run_dir / RUN_FILE_NAME).is_file():
+        raise ValueError(f"{run_dir}: no run file and checkpoint to resume (start it with spsph run "
+                         f"{loaded.name} first)")
+    end_time = [] if options.end_time is None else ["--end-time", repr(float(options.end_time))]
+    return SceneRun(loaded, runfile.read_run_file(run_dir / RUN_FILE_NAME), run_dir,
+                    ["--restart", *end_time, *solver_arguments], checkpoints[-1])
+
+
+def completed_time(run: SceneRun) -> float | None:
+    """The time a resumable run already completed to (its run.json says so), else None."""
+    info_path = run.run_dir / solver.RUN_JSON
+    if not info_path.is_file():
+        return None
+    info = json.loads(info_path.read_text())
+    return float(info["time"]) if info.get("outcome") == "completed" else None
+
+
 def finish_run(run: SceneRun, exit_code: int, info: dict) -> RunResult:
     """metrics.csv (from the scene's analysis) and first_last.png of a run that wrote frames."""
     result = RunResult(run, exit_code, info, [])
@@ -149,7 +192,7 @@ def execute(run: SceneRun, solver_path: Path, progress: bool = False) -> RunReco
     """Runs the solver on the run's file into its folder: with progress, its progress on the terminal; else
     its output in <run>/solver.log (for runs side by side)."""
     start = time.perf_counter()
-    exit_code, info = solver.run(run.run_file, run.run_dir, run.solver_arguments, progress=progress,
+    exit_code, info = solver.run(run.solver_input, run.run_dir, run.solver_arguments, progress=progress,
                                  solver=solver_path, log_file=None if progress else run.run_dir / SOLVER_LOG_NAME)
     wall = float(info.get("wall_time_s", time.perf_counter() - start))
     peak = float(info.get("peak_resident_bytes", 0))
