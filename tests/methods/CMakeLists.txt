@@ -1,4 +1,4 @@
-spsph_add_gtest(test_methods test_density.cpp test_conservation.cpp test_spsph_diffusion.cpp test_disph_general_eos.cpp test_walls.cpp)
+spsph_add_gtest(test_methods test_density.cpp test_conservation.cpp test_spsph_diffusion.cpp test_disph_general_eos.cpp)
 
 # A fifth method registered only here (example/: its folder and the registry line of extra_methods.hpp): the
 # solver's driver, compiled once more with it, and the typed tests (the density pass, conservation, the

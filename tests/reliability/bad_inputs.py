@@ -18,6 +18,7 @@ import h5py
 import numpy as np
 
 from run_files import square_run_file
+from scene_text import GAS_EVERYWHERE, gas_box
 
 EXIT_BAD_INPUT = 2
 # Run files on which libhdf5 1.10 itself crashes (SIGSEGV), found by tests/fuzz: the solver must say so, not crash.
@@ -42,53 +43,9 @@ class Case:
 # Scenes (TOML)
 # ---------------------------------------------------------------------------------------------------------
 
-SCENE = """
-[scene]
-name = "bad"
-dimension = 2
-end_time = 1.0
-output_interval = 0.1
+SCENE = gas_box("bad") + GAS_EVERYWHERE
 
-[domain]
-lower = [0.0, 0.0]
-upper = [1.0, 1.0]
-boundary = "periodic"
-
-[resolution]
-spacing = 0.1
-
-[[material]]
-name = "gas"
-eos = "ideal_gas"
-gamma = 1.4
-
-[[region]]
-name = "all"
-shape = "box"
-density = 1.0
-pressure = 1.0
-"""
-
-SCENE_3D = """
-[scene]
-name = "bad3d"
-dimension = 3
-end_time = 1.0
-output_interval = 0.1
-
-[domain]
-lower = [0.0, 0.0, 0.0]
-upper = [1.0, 1.0, 1.0]
-boundary = "periodic"
-
-[resolution]
-spacing = 0.125
-
-[[material]]
-name = "gas"
-eos = "ideal_gas"
-gamma = 1.4
-
+SCENE_3D = gas_box("bad3d", dimension=3, spacing=0.125) + """
 [[region]]
 name = "ambient"
 shape = "box"

@@ -20,6 +20,7 @@ import meshio
 import numpy as np
 import pytest
 
+from scene_text import gas_box
 from spsph.scene import build_particles, load_scene
 from spsph.scene.geometry import uv_sphere
 from spsph.scene.kernels import support_over_h
@@ -31,29 +32,7 @@ GEOMETRY = SCENES_DIR / "geometry"
 
 def scene_file(tmp_path: Path, dimension: int, body: str, spacing: float, boundary: str = "open",
                extra: str = "", lattice: str = "square") -> Path:
-    lower = ", ".join(["0.0"] * dimension)
-    upper = ", ".join(["1.0"] * dimension)
-    text = textwrap.dedent(f"""
-        [scene]
-        name = "fill"
-        dimension = {dimension}
-        end_time = 1.0
-        output_interval = 0.1
-
-        [domain]
-        lower = [{lower}]
-        upper = [{upper}]
-        boundary = "{boundary}"
-
-        [resolution]
-        spacing = {spacing}
-        lattice = "{lattice}"
-
-        [[material]]
-        name = "gas"
-        eos = "ideal_gas"
-        gamma = 1.4
-        """) + textwrap.dedent(body) + textwrap.dedent(extra)
+    text = gas_box("fill", dimension, spacing, boundary, lattice) + textwrap.dedent(body) + textwrap.dedent(extra)
     path = tmp_path / "scene.toml"
     path.write_text(text)
     return path

@@ -8,37 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from scene_text import GAS_EVERYWHERE, gas_box
 from spsph.scene import SceneError, build_particles, load_scene
 from spsph.scene.expressions import Expression, ExpressionError
 
 QUIET = {"report": lambda message: None}
 
-BASE = """
-[scene]
-name = "t"
-dimension = 2
-end_time = 1.0
-output_interval = 0.1
-
-[domain]
-lower = [0.0, 0.0]
-upper = [1.0, 1.0]
-boundary = "periodic"
-
-[resolution]
-spacing = 0.1
-
-[[material]]
-name = "gas"
-eos = "ideal_gas"
-gamma = 1.4
-
-[[region]]
-name = "all"
-shape = "box"
-density = 1.0
-pressure = 1.0
-"""
+BASE = gas_box() + GAS_EVERYWHERE
 
 
 def entry(section: str, name: str, shape: str, keys: str = "", density: float = 1.0) -> str:
