@@ -200,21 +200,22 @@ def execute(run: SceneRun, solver_path: Path, progress: bool = False) -> RunReco
 
 
 def run_all(prepared: Sequence[SceneRun], solver_path: Path, jobs: int,
-            finished: Callable[[int, RunRecord], None] | None = None) -> list[RunRecord]:
+            finished: Callable[[int, RunRecord, int], None] | None = None) -> list[RunRecord]:
     """Runs every prepared run, at most `jobs` solver processes at a time (execute, output to solver.log), the
-    costliest first (estimated_cost), so that the last to end is a short one; finished(index, record) is called
-    in this thread as each ends. Returns the records in the order of `prepared`. Ctrl-C stops the runs not yet
-    started; the running solvers get the signal too and checkpoint."""
+    costliest first (estimated_cost), so that the last to end is a short one; finished(index, record, done) is
+    called in this thread as each ends, done counting the runs ended so far. Returns the records in the order
+    of `prepared`. Ctrl-C stops the runs not yet started; the running solvers get the signal too and
+    checkpoint."""
     records: list[RunRecord | None] = [None] * len(prepared)
     order = sorted(range(len(prepared)), key=lambda index: estimated_cost(prepared[index].particles), reverse=True)
     pool = ThreadPoolExecutor(max_workers=max(1, jobs))
     try:
         futures: dict[Future, int] = {pool.submit(execute, prepared[index], solver_path): index for index in order}
-        for future in as_completed(futures):
+        for done, future in enumerate(as_completed(futures), start=1):
             index = futures[future]
             records[index] = future.result()
             if finished is not None:
-                finished(index, records[index])
+                finished(index, records[index], done)
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
     return [record for record in records if record is not None]
@@ -232,7 +233,7 @@ def run_side_by_side(prepared: Sequence[SceneRun], solver_path: Path, parallel: 
     order of `prepared`."""
     results: list[RunResult | None] = [None] * len(prepared)
 
-    def finished(index: int, record: RunRecord) -> None:
+    def finished(index: int, record: RunRecord, done: int) -> None:
         results[index] = finish_run(prepared[index], record.exit_code, record.info)
         if on_finished is not None:
             on_finished(results[index])

@@ -138,11 +138,7 @@ def compare(options: CompareOptions, report: Callable[[str], None] = print) -> t
            f"{', '.join(map(str, options.resolutions))}"
            + "".join(f" x {p.name} = {', '.join(p.values)}" for p in options.parameters)
            + f"), {jobs} at a time, into {out}")
-    done = 0
-
-    def finished(index: int, record: RunRecord) -> None:
-        nonlocal done
-        done += 1
+    def finished(index: int, record: RunRecord, done: int) -> None:
         case = cases[index]
         case.row = measure(case, record)
         row = case.row

@@ -175,11 +175,7 @@ def stability(options: StabilityOptions, report: Callable[[str], None] = print) 
     report(f"spsph stability: {len(cells)} runs ({len(options.contrasts)} contrasts x {len(options.interfaces)} "
            f"interfaces x {len(entries)} methods) at n = {options.resolution} to t = {options.end_time:g}, "
            f"{jobs} at a time, into {out}")
-    done = 0
-
-    def finished(index: int, record: RunRecord) -> None:
-        nonlocal done
-        done += 1
+    def finished(index: int, record: RunRecord, done: int) -> None:
         cell = cells[index]
         cell.row = judge(cell, record)
         report(f"[{done}/{len(cells)}] {cell.interface} contrast {cell.contrast:g} {cell.entry.label}: "

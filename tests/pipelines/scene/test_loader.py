@@ -48,9 +48,45 @@ def test_base_scene_is_valid(tmp_path):
     assert particles.count == 100
 
 
-def test_unknown_key_suggests_the_closest(tmp_path):
-    message = error_of(tmp_path, BASE.replace("spacing = 0.1", "spaceing = 0.1"))
-    assert "resolution.spaceing: unknown key; did you mean 'spacing'?" in message
+# One replacement in BASE each, the message it must give (built too where the error is in the particles).
+BAD_SCENES = [
+    pytest.param("spacing = 0.1", "spaceing = 0.1", False, "resolution.spaceing: unknown key; did you mean 'spacing'?",
+                 id="unknown_key_suggests_the_closest"),
+    pytest.param('shape = "box"', 'shape = "sphere"', False, ("region[1].shape: expected one of box, ball", "did you mean 'ball'?"),
+                 id="unknown_shape_suggests_a_valid_one"),
+    pytest.param('eos = "ideal_gas"', 'eos = "ideal"', False, "material[1].eos: expected one of ideal_gas, tait, stiffened_gas, tillotson, got 'ideal'",
+                 id="unknown_eos_lists_the_valid_ones"),
+    pytest.param("spacing = 0.1", 'spacing = "0.1"', False, "resolution.spacing: expected a number (length), got '0.1' (a string)",
+                 id="wrong_type"),
+    pytest.param("upper = [1.0, 1.0]", "upper = [1.0, 1.0, 1.0]", False, "domain.upper: expected an array of 2 numbers (length)",
+                 id="wrong_vector_length"),
+    pytest.param("density = 1.0", "density = -1.0", False, "region[1].density: expected a positive density, got -1",
+                 id="negative_density"),
+    pytest.param("density = 1.0", 'density = "1 - 2 * x"', True, "region[1].density: non-positive or non-finite values (from 1 - 2 * x) at 50 of 100 particles",
+                 id="negative_density_from_an_expression"),
+    pytest.param("spacing = 0.1", "spacing = 0.0", False, "resolution.spacing: expected a number > 0 (length), got 0.0",
+                 id="zero_spacing"),
+    pytest.param("gamma = 1.4", "gamma = 1.0", False, "material[1].gamma: expected a number > 1, got 1",
+                 id="gamma_not_above_one"),
+    pytest.param("end_time = 1.0", "start_time = 2.0\nend_time = 1.0", False, "scene.end_time: must be greater than scene.start_time (2), got 1",
+                 id="end_time_before_start"),
+    pytest.param("output_interval = 0.1\n", "", False, "scene.output_interval: required key is missing",
+                 id="missing_required_key"),
+    pytest.param("pressure = 1.0\n", "", False, "region[1].pressure: required (or internal_energy): material 'gas' is ideal_gas",
+                 id="gas_region_needs_pressure_or_energy"),
+    pytest.param('boundary = "periodic"', 'boundary = [["periodic", "open"], "periodic"]', False, "domain.boundary: axis x: periodic applies to both faces of an axis",
+                 id="periodic_on_one_face_only"),
+    pytest.param('shape = "box"', 'shape = "box"\nmaterial = "gass"', False, "region[1].material: unknown material 'gass' (did you mean 'gas'?)",
+                 id="unknown_material_name_suggests_the_closest"),
+    pytest.param("gamma = 1.4", "gamma = 1.4\nc0 = 10.0", False, "material[1].c0: unknown key here: 'c0' is a parameter of eos tait, not of 'ideal_gas'",
+                 id="eos_parameter_of_another_eos"),
+]
+
+
+@pytest.mark.parametrize("old, new, build, expected", BAD_SCENES)
+def test_a_bad_scene_names_the_key_and_what_was_expected(tmp_path, old, new, build, expected):
+    message = error_of(tmp_path, BASE.replace(old, new), build=build)
+    assert all(part in message for part in ((expected,) if isinstance(expected, str) else expected)), message
 
 
 def test_unknown_section_suggests_the_closest(tmp_path):
@@ -61,61 +97,6 @@ def test_unknown_section_suggests_the_closest(tmp_path):
 def test_key_of_another_shape_is_named(tmp_path):
     message = error_of(tmp_path, BASE + "radius = 0.2\n")
     assert "region[1].radius" in message and "belongs to shape ball, cylinder" in message
-
-
-def test_unknown_shape_suggests_a_valid_one(tmp_path):
-    message = error_of(tmp_path, BASE.replace('shape = "box"', 'shape = "sphere"'))
-    assert "region[1].shape: expected one of box, ball" in message and "did you mean 'ball'?" in message
-
-
-def test_unknown_eos_lists_the_valid_ones(tmp_path):
-    message = error_of(tmp_path, BASE.replace('eos = "ideal_gas"', 'eos = "ideal"'))
-    assert "material[1].eos: expected one of ideal_gas, tait, stiffened_gas, tillotson, got 'ideal'" in message
-
-
-def test_wrong_type(tmp_path):
-    message = error_of(tmp_path, BASE.replace("spacing = 0.1", 'spacing = "0.1"'))
-    assert "resolution.spacing: expected a number (length), got '0.1' (a string)" in message
-
-
-def test_wrong_vector_length(tmp_path):
-    message = error_of(tmp_path, BASE.replace("upper = [1.0, 1.0]", "upper = [1.0, 1.0, 1.0]"))
-    assert "domain.upper: expected an array of 2 numbers (length)" in message
-
-
-def test_negative_density(tmp_path):
-    message = error_of(tmp_path, BASE.replace("density = 1.0", "density = -1.0"))
-    assert "region[1].density: expected a positive density, got -1" in message
-
-
-def test_negative_density_from_an_expression(tmp_path):
-    message = error_of(tmp_path, BASE.replace("density = 1.0", 'density = "1 - 2 * x"'), build=True)
-    assert "region[1].density: non-positive or non-finite values (from 1 - 2 * x) at 50 of 100 particles" in message
-
-
-def test_zero_spacing(tmp_path):
-    message = error_of(tmp_path, BASE.replace("spacing = 0.1", "spacing = 0.0"))
-    assert "resolution.spacing: expected a number > 0 (length), got 0.0" in message
-
-
-def test_gamma_not_above_one(tmp_path):
-    message = error_of(tmp_path, BASE.replace("gamma = 1.4", "gamma = 1.0"))
-    assert "material[1].gamma: expected a number > 1, got 1" in message
-
-
-def test_end_time_before_start(tmp_path):
-    message = error_of(tmp_path, BASE.replace("end_time = 1.0", "start_time = 2.0\nend_time = 1.0"))
-    assert "scene.end_time: must be greater than scene.start_time (2), got 1" in message
-
-
-def test_missing_required_key(tmp_path):
-    message = error_of(tmp_path, BASE.replace("output_interval = 0.1\n", ""))
-    assert "scene.output_interval: required key is missing" in message
-
-
-def test_gas_region_needs_pressure_or_energy(tmp_path):
-    message = error_of(tmp_path, BASE.replace("pressure = 1.0\n", ""))
-    assert "region[1].pressure: required (or internal_energy): material 'gas' is ideal_gas" in message
 
 
 def test_region_outside_the_box(tmp_path):
@@ -253,25 +234,10 @@ def test_walls_overlapping_fluid(tmp_path):
     assert "wall[1]: wall 'post' overlaps fluid: 12 particles of region 'all' lie inside it" in message
 
 
-def test_periodic_on_one_face_only(tmp_path):
-    message = error_of(tmp_path, BASE.replace('boundary = "periodic"', 'boundary = [["periodic", "open"], "periodic"]'))
-    assert "domain.boundary: axis x: periodic applies to both faces of an axis" in message
-
-
 def test_several_materials_need_a_region_material(tmp_path):
     scene = BASE.replace('[[region]]', '[[material]]\nname = "other"\neos = "ideal_gas"\ngamma = 1.4\n\n[[region]]')
     message = error_of(tmp_path, scene)
     assert "region[1].material: required when there are several materials (gas, other)" in message
-
-
-def test_unknown_material_name_suggests_the_closest(tmp_path):
-    message = error_of(tmp_path, BASE.replace('shape = "box"', 'shape = "box"\nmaterial = "gass"'))
-    assert "region[1].material: unknown material 'gass' (did you mean 'gas'?)" in message
-
-
-def test_eos_parameter_of_another_eos(tmp_path):
-    message = error_of(tmp_path, BASE.replace("gamma = 1.4", "gamma = 1.4\nc0 = 10.0"))
-    assert "material[1].c0: unknown key here: 'c0' is a parameter of eos tait, not of 'ideal_gas'" in message
 
 
 def test_tillotson_presets_and_checks(tmp_path):
