@@ -47,8 +47,9 @@ def test_short_kelvin_helmholtz_run(tmp_path, method):
         assert np.all(np.isfinite(last[name])), name
 
     # Momentum: pair forces are antisymmetric term by term, so sum m v changes only by round-off, ~1e-16
-    # per pair and step. Measured |p(t) - p(0)| <= 2.5e-15 after ~310 steps, against sum m|v| = 0.75;
-    # 1e-12 of sum m|v| allows that 300-fold and catches any asymmetric term (1e-4 or more).
+    # per pair and step. Measured |p(t) - p(0)| <= 2.5e-15 after ~240 steps (the shipped eta 1.6 and
+    # Cullen-Dehnen switch), against sum m|v| = 0.68; 1e-12 of sum m|v| allows that 270-fold and catches any
+    # asymmetric term (1e-4 or more).
     initial = runfile.read_run_file(run_dir / "run.h5")
     momentum_scale = float(np.sum(initial.mass * np.linalg.norm(initial.velocity, axis=1)))
     diagnostics = read_csv(run_dir / "diagnostics.csv")
