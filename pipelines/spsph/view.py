@@ -13,7 +13,7 @@ REPO_ROOT = Path(__file__).resolve().parents[2]
 PARAVIEW_DIR = REPO_ROOT / "paraview"
 STATE_NAME = "inspect.pvsm"
 VIEWS_FOLDER = "views"
-# This ParaView renders only through X (GLX); Xvfb provides it on a headless machine (ENVIRONMENT.md).
+# This ParaView renders only through X (GLX); Xvfb provides it on a headless machine.
 # -noreset: by default Xvfb resets when its last client disconnects, and a ParaView process that connects during
 # the reset aborts with "bad X server connection" (6 of 10 back-to-back pvbatch runs on a loaded machine; none
 # of 10 with -noreset).

@@ -25,7 +25,7 @@ struct SmoothingLengthResult {
 };
 
 /// Newton-Raphson on n(h) h^D - eta^D (target = eta^D), steps clipped to [h/2, 2h], with a bisection
-/// fallback within the bracket found so far (REFERENCES.md "Kernels"), from `h`; converged when
+/// fallback within the bracket found so far (docs/method.md "The choices"), from `h`; converged when
 /// |n h^D - eta^D| <= tolerance D eta^D. number_sums(h) gives n_i and dn_i/dh over the candidates within
 /// `reach`, so the iteration stops (needs_reach) at the first h whose support lies beyond it.
 template <int Dim, class Kernel, class NumberSums>

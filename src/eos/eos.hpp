@@ -61,7 +61,7 @@ struct Tait {
 };
 
 /// Tillotson (1962) equation of state for rock, metal and water, in the form of SWIFT's eos_tillotson.h
-/// (REFERENCES.md "Tillotson EoS"): compressed P_c, expanded P_e, linear in u between u_iv and u_cv.
+/// (docs/method.md "Tillotson EoS"): compressed P_c, expanded P_e, linear in u between u_iv and u_cv.
 struct Tillotson {
   static constexpr const char* name = "tillotson";
   double rho0 = 0.0;
@@ -84,7 +84,7 @@ struct Tillotson {
   };
 
   /// P_c = (a + b/w) rho u + A mu + B mu^2, eta = rho/rho0, mu = eta - 1, w = u/(u0 eta^2) + 1
-  /// (Tillotson 1962, General Atomic report GA-3216, eq. 4; REFERENCES.md)
+  /// (Tillotson 1962, General Atomic report GA-3216, eq. 4)
   [[nodiscard]] Branch compressed(double rho, double u) const {
     const double eta = rho / rho0;
     const double mu = eta - 1.0;
@@ -98,7 +98,7 @@ struct Tillotson {
   }
 
   /// P_e = a rho u + [b rho u / w + A mu e^(-beta nu)] e^(-alpha nu^2), nu = 1/eta - 1
-  /// (Tillotson 1962, eq. 5; REFERENCES.md)
+  /// (Tillotson 1962, eq. 5)
   [[nodiscard]] Branch expanded(double rho, double u) const {
     const double eta = rho / rho0;
     const double mu = eta - 1.0;
@@ -118,7 +118,7 @@ struct Tillotson {
   }
 
   /// The branch that applies: P_c where eta >= 1 or u < u_iv, P_e where u > u_cv, linear in u between
-  /// (REFERENCES.md "Tillotson EoS"); before the tension clamp.
+  /// (SWIFT eos_tillotson.h); before the tension clamp.
   [[nodiscard]] Branch unclamped(double rho, double u) const {
     if (rho >= rho0 || u < u_iv) return compressed(rho, u);
     if (u > u_cv) return expanded(rho, u);
@@ -136,14 +136,15 @@ struct Tillotson {
   [[nodiscard]] double pressure(double rho, double u) const { return std::max(unclamped(rho, u).p, p_min); }
 
   /// c^2 = dP/drho|_u + (P / rho^2) dP/du|_rho of the unclamped branch, floored at c^2 >= A / rho0
-  /// (REFERENCES.md "Tillotson EoS": the sound-speed floor)
+  /// (SWIFT eos_tillotson.h: the sound-speed floor)
   [[nodiscard]] double sound_speed(double rho, double u) const {
     const Branch s = unclamped(rho, u);
     const double c2 = s.dp_drho + s.p / (rho * rho) * s.dp_du;
     return std::sqrt(std::max(c2, A / rho0));
   }
 
-  /// The SI presets of REFERENCES.md (SWIFT eos_tillotson.h): granite, basalt, iron, water.
+  /// The SI presets of SWIFT's eos_tillotson.h (docs/method.md "Tillotson EoS"): granite, basalt, iron,
+  /// water.
   static Tillotson preset(const std::string& material_name);
 };
 

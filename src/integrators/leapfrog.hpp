@@ -12,7 +12,7 @@
 namespace spsph {
 
 /// dt_i = min(2 C gamma_K h_i / v_sig,i , C_D h_i^2 / D_i)
-/// (CFL: SWIFT hydro time step, REFERENCES.md "Dissipation"; explicit diffusion limit: REFERENCES.md)
+/// (CFL: SWIFT's hydro time step; explicit diffusion limit: docs/method.md "The choices")
 template <class Kernel, int Dim>
 double particle_time_step(const ParticleSet<Dim>& p, const RunConfig& config, std::size_t k) {
   const double h = p.smoothing_length[k];

@@ -41,7 +41,7 @@
 namespace spsph::io {
 namespace {
 
-/// zlib level 1: about 2x faster than level 5 for 2 % larger files (ENVIRONMENT.md, 100k particles).
+/// zlib level 1: about 2x faster than level 5 for 2 % larger files (measured on 100k particles).
 constexpr int compression_level = 1;
 
 void check_size(std::string_view name, std::size_t size, std::size_t n) {

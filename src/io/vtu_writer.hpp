@@ -9,7 +9,7 @@
 
 namespace spsph::io {
 
-/// Point-data names, the same in VTU, HDF5 and ParaView states (ARCHITECTURE.md).
+/// Point-data names, the same in VTU, HDF5 and ParaView states (the field table, core/particles.hpp).
 /// `fields` selects which of them to write; unknown names throw std::invalid_argument.
 /// Inline binary (base64), zlib, UInt64 headers, TimeValue in the field data; written atomically.
 template <int Dim>

@@ -1,4 +1,4 @@
-// Smoothing kernels in the SWIFT convention (REFERENCES.md "Kernels"):
+// Smoothing kernels in the SWIFT convention (SWIFT src/kernel_hydro.h; docs/method.md "Kernels"):
 //   W(r, h) = C_D / H^D f(q),  q = r / H,  H = gamma_K h  (H is the compact support radius).
 // Kernels are stateless values; h is always passed in.
 #pragma once

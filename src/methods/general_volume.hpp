@@ -1,5 +1,5 @@
 // SPH with a general volume element dV_i = x_i / y_i, y_i = sum_j x_j W(r_ij, h_i)
-// (Hopkins 2013, MNRAS 428, 2840; REFERENCES.md "General volume element"). SSPH (x = m),
+// (Hopkins 2013, MNRAS 428, 2840; docs/method.md "The general volume element"). SSPH (x = m),
 // DISPH (x = (gamma-1) m u) and SPSPH (x = Z) are its instances; only x differs.
 #pragma once
 
@@ -30,10 +30,10 @@ inline double velocity_curl(const DensityAcc<Dim>& s) {
 /// Pressure force and compressional heating of one pair, for i and for j at once:
 ///   m_i dv_i/dt = -sum_j x_i x_j [f_ij P_i/y_i^2 grad_i W(h_i) + f_ji P_j/y_j^2 grad_i W(h_j)]
 ///   m_i du_i/dt =  sum_j x_i x_j f_ij (P_i/y_i^2) v_ij . grad_i W(h_i)        (Hopkins 2013, general x)
-/// For SPSPH this is the seed's eq. (10) with its matching energy equation (METHOD.md section 2). The kernels
-/// are radial, grad_i W(h) = gradient r_ij, so the force is radial_force r_ij with radial_force = term_i
-/// gradient_i + term_j gradient_j, and v_ij . grad_i W(h) = gradient v_ij . r_ij. j's terms are bit for bit
-/// those of the mirrored pair: radial_force and v_ij . r_ij are common to both sides.
+/// For SPSPH this is the seed's eq. (10) with its matching energy equation (docs/method.md "SPSPH"). The
+/// kernels are radial, grad_i W(h) = gradient r_ij, so the force is radial_force r_ij with radial_force =
+/// term_i gradient_i + term_j gradient_j, and v_ij . grad_i W(h) = gradient v_ij . r_ij. j's terms are bit
+/// for bit those of the mirrored pair: radial_force and v_ij . r_ij are common to both sides.
 template <int Dim>
 inline void pressure_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
                                     ForceAcc<Dim>& acc_j) {

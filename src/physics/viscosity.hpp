@@ -10,8 +10,7 @@
 
 namespace spsph::viscosity {
 
-/// B_i = |div v| / (|div v| + |curl v| + 1e-4 c_i / h_i)   (Balsara 1995, J. Comput. Phys. 121, 357;
-/// REFERENCES.md "Dissipation")
+/// B_i = |div v| / (|div v| + |curl v| + 1e-4 c_i / h_i)   (Balsara 1995, J. Comput. Phys. 121, 357)
 inline double balsara(double divergence, double curl, double sound_speed, double smoothing_length) {
   const double abs_div = std::abs(divergence);
   return abs_div / (abs_div + curl + 1e-4 * sound_speed / smoothing_length);
@@ -22,7 +21,7 @@ inline constexpr double alpha_decay_length = 0.25;
 
 /// alpha_loc = alpha_max S / (c^2 + S), S = H^2 max(0, -d(div v)/dt) where div v < 0, else 0
 /// (Cullen & Dehnen 2010, MNRAS 408, 669, sec. 3, simplified as in SWIFT SPHENIX, Borrow et al. 2022,
-/// MNRAS 511, 2367; REFERENCES.md "Dissipation")
+/// MNRAS 511, 2367)
 inline double local_alpha(double divergence, double divergence_rate, double support, double sound_speed,
                           double alpha_max) {
   if (!(divergence < 0.0)) return 0.0;
@@ -31,7 +30,7 @@ inline double local_alpha(double divergence, double divergence_rate, double supp
 }
 
 /// alpha_i rises to alpha_loc at once and otherwise decays towards it as d alpha/dt = (alpha_loc - alpha)
-/// / tau, tau = H / (l c), integrated exactly over dt (SWIFT SPHENIX; REFERENCES.md "Dissipation")
+/// / tau, tau = H / (l c), integrated exactly over dt (SWIFT SPHENIX, Borrow et al. 2022)
 inline double evolved_alpha(double alpha, double alpha_loc, double dt, double support, double sound_speed) {
   if (alpha_loc >= alpha) return alpha_loc;
   const double tau = support / (alpha_decay_length * sound_speed);
@@ -65,7 +64,7 @@ void start_alpha(Particles& p) {
 
 /// Pi_ij = -1/2 alpha B_ij v_sig mu_ij / rho_ij, mu_ij = min(v_ij . r^_ij, 0), v_sig = c_i + c_j - beta
 /// mu_ij; dv_i/dt -= sum_j m_j Pi_ij gradW_ij, du_i/dt += 1/2 sum_j m_j Pi_ij v_ij . gradW_ij, with the mean
-/// gradient (Monaghan 1997, J. Comput. Phys. 136, 298, in the SWIFT form of REFERENCES.md "Dissipation");
+/// gradient (Monaghan 1997, J. Comput. Phys. 136, 298, in SWIFT's form; docs/method.md "Dissipation");
 /// with the time-dependent switch alpha B_ij = (alpha_i B_i + alpha_j B_j) / 2 (SWIFT SPHENIX). For i and for
 /// j at once: j's terms are bit for bit those of the mirrored pair (mu_ij, v_sig and Pi_ij are symmetric, the
 /// mean gradient changes sign).

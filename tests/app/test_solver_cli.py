@@ -184,7 +184,7 @@ def test_unreadable_file_and_bad_options(tmp_path: Path) -> None:
 
 
 def test_printed_sign_goes_unstable_and_keeps_the_last_good_frame(tmp_path: Path) -> None:
-    """The seed's printed anti-diffusion sign (METHOD.md errata) must fail, and fail cleanly."""
+    """The seed's printed anti-diffusion sign (docs/method.md "Errata") must fail, and fail cleanly."""
     ic = tmp_path / "run.h5"
     square_ic(ic, n=24, jitter=0.1)
     out = tmp_path / "out"

@@ -111,7 +111,7 @@ TEST(Eos, TillotsonGraniteByHandInEveryBranch) {
 }
 
 TEST(Eos, TillotsonPresetsMatchReferences) {
-  // REFERENCES.md table (SI), one column per preset spot-checked, and the u0 of iron (not the older 1000x
+  // docs/method.md's table (SI), one column per preset spot-checked, and the u0 of iron (not the older 1000x
   // table)
   EXPECT_DOUBLE_EQ(Tillotson::preset("iron").u0, 9.5e6);
   EXPECT_DOUBLE_EQ(Tillotson::preset("basalt").u0, 4.87e8);

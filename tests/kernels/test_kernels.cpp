@@ -26,7 +26,7 @@ TYPED_TEST(KernelTest, IntegratesToOne) {
   const double support = K::template support<D>(h);
   // Composite Simpson in r on 4000 intervals: the kernels are piecewise polynomials of degree <= 9 with a
   // kink at most at q = 1/2, so the quadrature error is far below 1e-9; the normalisations in
-  // REFERENCES.md are given to 6-7 digits (gamma_K), which the 1e-6 tolerance allows.
+  // docs/method.md are given to 6-7 digits (gamma_K), which the 1e-6 tolerance allows.
   const int intervals = 4000;
   const double dr = support / intervals;
   double sum = 0.0;

@@ -1,4 +1,4 @@
-"""The seed's hydrostatic square (METHOD.md sec. 3, issue 3): the shipped scene at 64^2 on the seeded
+"""The seed's hydrostatic square (docs/method.md "The seed's test"): the shipped scene at 64^2 on the seeded
 lattice (0.01 spacing, fixed seed), default kernel and parameters, to t = 4, through `spsph run` and the
 real solver. SSPH must fail the way the seed says (its square rounds off); DISPH and SPSPH must hold it.
 Each method is a separate ctest test (about 25 s of CPU each). Skipped only when SPSPH_SOLVER is unset."""

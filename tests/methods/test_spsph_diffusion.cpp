@@ -73,7 +73,7 @@ double volume_change(const std::string& variant, double dt) {
   return worst;
 }
 
-// dt below the explicit limit 0.1 h^2 / D (REFERENCES.md) for D = h c: dt ~ 0.1 h / c.
+// dt below the explicit limit 0.1 h^2 / D (docs/method.md "The choices") for D = h c: dt ~ 0.1 h / c.
 constexpr double stable_dt = 0.1 * 1.2348 / 24 / 1.29;
 
 TEST(SpsphDiffusion, SumOfPseudoMassIsConservedAndVarianceOfYDecreases) {
@@ -87,7 +87,7 @@ TEST(SpsphDiffusion, SumOfPseudoMassIsConservedAndVarianceOfYDecreases) {
 
 TEST(SpsphDiffusion, PrintedSignAntiDiffuses) {
   const DiffusionRun run = run_diffusion("printed_sign", stable_dt, 20);
-  // The seed's printed "-D lap y" (METHOD.md errata) makes local maxima of y grow.
+  // The seed's printed "-D lap y" (docs/method.md "Errata") makes local maxima of y grow.
   EXPECT_GT(run.y_variance.back(), run.y_variance.front());
 }
 

@@ -1,6 +1,6 @@
 # ParaView tests (label paraview): pytest under /usr/bin/python3 driving pvpython/pvbatch. Each test runs under
 # one xvfb-run whose display every ParaView process of the test shares, and RESOURCE_LOCK paraview runs them one
-# at a time (parallel ParaView processes abort with "bad X server connection", ENVIRONMENT.md). -noreset keeps
+# at a time (parallel ParaView processes abort with "bad X server connection"). -noreset keeps
 # Xvfb from resetting between the test's ParaView processes: one connecting during a reset aborts the same way.
 if(NOT SPSPH_PYTHON)
   set(SPSPH_PYTHON /usr/bin/python3)

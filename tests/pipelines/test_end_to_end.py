@@ -74,7 +74,7 @@ def test_sod_n_left_50(tmp_path, method):
     assert entries[-1].time == pytest.approx(0.2, rel=1e-9) and len(entries) == 11
     frame = frames.read_frame(entries[-1].path)
     error = sod.l1_density(frame, entries[-1].time)
-    # REFERENCES.md: 1D grad-h SSPH converges at first order, L1 = 8.65e-3 at 100 particles in the left
+    # docs/method.md: 1D grad-h SSPH converges at first order, L1 = 8.65e-3 at 100 particles in the left
     # half, so ~1.7e-2 at 50. An unchanged initial condition scores 0.157 (test_sod). 0.04 admits any
     # method within ~2.3x of that SSPH and rejects a solver that did not move the gas. A method with a
     # constant h (run.json smoothing_length, WCSPH: 0.074 measured) smooths the 1/8-density side over twice

@@ -19,7 +19,7 @@ struct Column {
   double eta = 1.2348;
   [[nodiscard]] double width() const { return nx * dx; }
   [[nodiscard]] double height() const { return ny * dx; }
-  /// Tait c0 = sqrt(200 g H) (REFERENCES.md "Hydrostatic water column")
+  /// Tait c0 = sqrt(200 g H) (docs/method.md, reference values)
   [[nodiscard]] double c0() const { return std::sqrt(200.0 * g * height()); }
   [[nodiscard]] double stiffness() const { return rho0 * c0() * c0() / 7.0; }
 

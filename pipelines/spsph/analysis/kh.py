@@ -1,5 +1,5 @@
 """The Kelvin-Helmholtz test of McNally, Lyra & Passy (2012, ApJS 201, 18): the growth of the seeded mode
-(REFERENCES.md "Kelvin-Helmholtz"; as in SWIFT's KelvinHelmholtzGrowthRate_2D). The initial conditions are
+(McNally, Lyra & Passy 2012, ApJS 201, 18; as in SWIFT's KelvinHelmholtzGrowthRate_2D). The initial conditions are
 the shipped scene pipelines/scenes/kelvin_helmholtz.toml.
 """
 

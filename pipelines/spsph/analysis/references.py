@@ -141,13 +141,13 @@ def _hydrostatic_column(reference: dict, frame: frames.Frame, time: float, parti
 
 
 def monaghan_rates(state: np.ndarray) -> np.ndarray:
-    """(dA/dt, da/dt) = (A^2 (a^4 - 1)/(a^4 + 1), -a A) of the elliptical drop (Monaghan 1994; REFERENCES.md)."""
+    """(dA/dt, da/dt) = (A^2 (a^4 - 1)/(a^4 + 1), -a A) of the elliptical drop (Monaghan 1994; docs/method.md, reference values)."""
     stretch, a = state
     return np.array([stretch ** 2 * (a ** 4 - 1.0) / (a ** 4 + 1.0), -a * stretch])
 
 
 def monaghan_state(a0: float, times: np.ndarray, steps_per_unit: float = 2e6) -> np.ndarray:
-    """Rows (A, a) at each of `times` of monaghan_rates from A(0) = a0, a(0) = 1 (REFERENCES.md "Elliptical
+    """Rows (A, a) at each of `times` of monaghan_rates from A(0) = a0, a(0) = 1 (docs/method.md, reference values: "Elliptical
     drop"), by classical RK4 with steps of at most 1/steps_per_unit."""
     result = []
     state, now = np.array([a0, 1.0]), 0.0

@@ -44,7 +44,7 @@ def sod_metrics(run_dir: str | os.PathLike, particles: Particles) -> list[dict]:
 
 
 def sod_resolution(n_left: int) -> dict:
-    """--n N: N particles in the left state [0, 0.5) (the n of REFERENCES.md's L1 table)."""
+    """--n N: N particles in the left state [0, 0.5) (the n of docs/method.md's Sod L1 values)."""
     return {"resolution.spacing": sod.INTERFACE / n_left}
 
 

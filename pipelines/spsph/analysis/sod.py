@@ -1,5 +1,5 @@
 """The Sod shock tube of the shipped scene sod_1d, its L1 density error and its order of convergence
-(REFERENCES.md, "Sod").
+(Toro 2009, Table 4.3; docs/method.md, reference values).
 
 The periodic box [0, 2) holds the left state in [0, 0.5) and [1.5, 2) and the right state in
 [0.5, 1.5): two Riemann problems, mirror images about x = 1. Their waves first meet when the two

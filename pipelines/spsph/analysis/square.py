@@ -1,4 +1,4 @@
-"""Metrics of the hydrostatic square (Saitoh & Makino 2013, sec. 4.2; REFERENCES.md "Hydrostatic square").
+"""Metrics of the hydrostatic square (Saitoh & Makino 2013, sec. 4.2; docs/method.md, reference values).
 
 The box is the periodic [-0.5, 0.5)^2; the dense material (material_id 1) starts in |x|, |y| <= 0.25 at
 the same pressure as the ambient gas, so in the exact solution nothing moves. Positions are first

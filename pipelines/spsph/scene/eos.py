@@ -74,7 +74,7 @@ EOS_PARAMETERS: dict[str, tuple[EosParameter, ...]] = {
     ),
 }
 
-# Tillotson presets in SI units (SWIFT eos_tillotson.h, see REFERENCES.md).
+# Tillotson presets in SI units (SWIFT eos_tillotson.h; docs/method.md "Tillotson EoS").
 TILLOTSON_PRESETS: dict[str, dict[str, float]] = {
     "iron": {"rho0": 7800.0, "a": 0.5, "b": 1.5, "A": 1.28e11, "B": 1.05e11, "u0": 9.5e6, "u_iv": 2.4e6,
              "u_cv": 8.67e6, "alpha": 5.0, "beta": 5.0},

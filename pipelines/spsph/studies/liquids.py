@@ -35,7 +35,7 @@ CSV_COLUMNS = ("case", "scene", "method", "atmosphere", "particles", "outcome", 
 
 def elliptical_drop_reference(t_end: float) -> tuple[float, float]:
     """(a, p_c / rho) at t_end of Monaghan's (1994) drop with A(0) = 100: p_c / rho = 1/2 a^2 (A^2 - dA/dt)
-    (REFERENCES.md), from the ODE of references.monaghan_state."""
+    (Monaghan 1994; docs/method.md, reference values), from the ODE of references.monaghan_state."""
     state = references.monaghan_state(100.0, np.array([t_end]))[0]
     big_a, a = state
     return float(a), float(0.5 * a**2 * (big_a**2 - references.monaghan_rates(state)[0]))
@@ -160,7 +160,7 @@ def elliptical_drop_metric(fr: Frames, _: dict) -> tuple[str, float, float]:
 def elliptical_drop_central_pressure(fr: Frames) -> tuple[float, float]:
     """(measured, Monaghan) p_c / rho at the last frame: the mean of P / (rho (1 - s^2)) over the liquid with
     s^2 = (x / a)^2 + (y a)^2 < 0.2^2, a the ODE's semi-axis; exact for the analytic field p = p_c (1 - s^2)
-    (REFERENCES.md: p_c / rho = 1/2 a^2 (A^2 - dA/dt))."""
+    (Monaghan 1994: p_c / rho = 1/2 a^2 (A^2 - dA/dt))."""
     a, reference = elliptical_drop_reference(fr.last_time)
     mask = _fluid_mask(fr.regions(fr.last))
     position = fr.last["position"][mask]
@@ -402,7 +402,7 @@ def _plot_eta_study(rows: list[dict], target: Path) -> None:
     save_png(figure, target)
 
 
-# Martin & Moyce's (1952, Fig. 3) smaller column, a = 1.125 in (REFERENCES.md "Dam break"): (T, Z/a). The
+# Martin & Moyce's (1952, Fig. 3) smaller column, a = 1.125 in (via PySPH's db_exp_data.py): (T, Z/a). The
 # scene scores the a = 2.25 in series; the two differ by 4.2 % at T = 2.98 (the experiment's own spread).
 MARTIN_MOYCE_SMALL_COLUMN = ((0.849, 1.245), (1.212, 1.443), (1.602, 1.884), (2.283, 2.689), (2.950, 3.728),
                              (3.598, 4.528), (3.905, 4.999), (4.592, 5.841), (4.961, 6.271), (5.316, 6.717))

@@ -1,5 +1,5 @@
 """`spsph validate`: the long validation runs, written to <output-root>/validation/ (issue 3's
-reproduction of the seed's test and REFERENCES.md's Sod convergence):
+reproduction of the seed's test and the Sod convergence of docs/method.md's reference values):
 
 (a) square_table: the hydrostatic square at 128^2 to t = 8, every method, cubic spline and Wendland C4
     (both at the scene's eta = 1.2348, SWIFT's convention), metrics at t = 4 and 8;
@@ -253,7 +253,7 @@ def _write_sod_table(cases: list[Case], out: Path) -> list[Path]:
         row["order"] = orders[row["method"]]
     write_rows_csv(out / "sod_convergence.csv", rows)
     reference = load_scene_file(SOD_SCENE).reference.get("ssph_l1_density", {})
-    reference_series = (("REFERENCES.md SSPH", reference["particles_in_left_half"], reference["l1"])
+    reference_series = (("1D grad-h SSPH (reference)", reference["particles_in_left_half"], reference["l1"])
                         if reference else None)
     plots.convergence_png(series, out / "sod_convergence.png", reference_series,
                           x_label="n_left (particles in [0, 0.5))", y_label="L1(density) at t = 0.2")
@@ -264,7 +264,7 @@ def _write_sod_table(cases: list[Case], out: Path) -> list[Path]:
                ("order", "fitted order")]
     text = (f"# Sod shock tube: L1(density) at t = 0.2 and its order of convergence\n\n"
             f"{tables.markdown_table(table_rows, columns)}\n\nL1 over the particles in [0, 1] against the exact "
-            f"Riemann solution; order p from the least-squares fit L1 ~ n_left^-p. REFERENCES.md (1D grad-h SSPH, "
+            f"Riemann solution; order p from the least-squares fit L1 ~ n_left^-p. A 1D grad-h SSPH (docs/method.md, "
             f"M4, alpha 1, beta 3): {_reference_text(reference)}.\n")
     tables.write_text(out / "sod_convergence.md", text)
     return [out / "sod_convergence.md", out / "sod_convergence.csv", out / "sod_convergence.png"]

@@ -18,9 +18,9 @@ struct Disph : MethodBase<Disph> {
   static constexpr MethodTraits traits{.clamps_pressure = true};
 
   /// Ideal gas: x_i = (gamma-1) m_i u_i, so y_i = P_i = sum_j (gamma-1) m_j u_j W(r_ij, h_i)
-  /// (Saitoh & Makino 2013, ApJ 768, 44; REFERENCES.md). Other EoS: x_i = Y_i = m_i P_i / rho_i from the last
-  /// evaluation (general-EoS DISPH as in OpenSPH's DensityIndependentSolver; REFERENCES.md), kept in
-  /// pseudo_mass.
+  /// (Saitoh & Makino 2013, ApJ 768, 44). Other EoS: x_i = Y_i = m_i P_i / rho_i from the last evaluation
+  /// (general-EoS DISPH as in OpenSPH's DensityIndependentSolver; docs/method.md "The general volume
+  /// element"), kept in pseudo_mass.
   template <int Dim>
   static double volume_weight(const ParticleSet<Dim>& p, Index i, const EosTable& eos) {
     const auto k = static_cast<std::size_t>(i);

@@ -21,8 +21,8 @@ struct Spsph : MethodBase<Spsph> {
   }
 
   /// Z_i = m_i / rho_i from a mass-weighted density estimate where the run file has no PseudoMass, so that
-  /// y = sum Z W ~ 1 (METHOD.md 6); the integrated y starts from its summed value (seed: y = 1 on the
-  /// lattice).
+  /// y = sum Z W ~ 1 (docs/method.md "The choices"); the integrated y starts from its summed value (seed: y =
+  /// 1 on the lattice).
   template <class RunStart>
   static void start(RunStart& run) {
     auto& p = run.particles();
@@ -52,8 +52,9 @@ struct Spsph : MethodBase<Spsph> {
 
   /// Seed eq. (10) with grad-h terms and its energy equation and viscosity (MethodBase's pair terms), and the
   /// y-diffusion carried by Z:
-  ///   dZ_i/dt = +D (Z_i/y_i) (lap y)_i   (seed eq. 8 with the sign of METHOD.md's errata; printed_sign: -D)
-  ///   dy_i/dt = -y_i (div v)_i + D (lap y)_i   (seed eq. 6, starred; integrated variant only)
+  ///   dZ_i/dt = +D (Z_i/y_i) (lap y)_i   (seed eq. 8, its sign corrected: docs/method.md "Errata";
+  ///   printed_sign: -D) dy_i/dt = -y_i (div v)_i + D (lap y)_i   (seed eq. 6, starred; integrated variant
+  ///   only)
   template <int Dim>
   static void force_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
     MethodBase::force_pair(view, g, acc);

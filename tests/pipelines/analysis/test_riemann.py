@@ -1,4 +1,4 @@
-"""The exact Riemann solver against published values (REFERENCES.md "Sod"; Toro 2009, Table 4.3)."""
+"""The exact Riemann solver against published values (Toro 2009, Table 4.3; docs/method.md, reference values)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 from spsph.analysis import riemann
 
 SOD_LEFT, SOD_RIGHT, SOD_GAMMA = (1.0, 0.0, 1.0), (0.125, 0.0, 0.1), 1.4
-# REFERENCES.md gives 5 significant figures: rounding alone is up to 0.5e-5 / 0.26557 = 1.9e-5 relative,
+# docs/method.md gives 5 significant figures: rounding alone is up to 0.5e-5 / 0.26557 = 1.9e-5 relative,
 # so 1e-4 checks every printed digit but the last, with margin. The solver itself iterates p* to 1e-12.
 REFERENCE_RTOL = 1e-4
 
@@ -38,7 +38,7 @@ def test_toro_table_4_3(left, right, pressure, velocity):
 
 
 def test_sod_wave_pattern_at_t_0_2():
-    # REFERENCES.md positions at t = 0.2 (4 decimals): rarefaction 0.2634-0.4859, contact 0.6855,
+    # docs/method.md's positions at t = 0.2 (4 decimals): rarefaction 0.2634-0.4859, contact 0.6855,
     # shock 0.8504. Sampling 1e-3 either side of each checks the states with room for the rounding.
     t, x0 = 0.2, 0.5
     eps = 1e-3

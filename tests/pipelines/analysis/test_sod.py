@@ -61,6 +61,6 @@ def test_l1_density_is_zero_for_the_exact_solution_and_large_for_the_initial_con
     exact = {"position": particles.position, "density": sod.exact_density(x, 0.2)}
     assert sod.l1_density(exact, 0.2) == 0.0
     initial = {"position": particles.position, "density": particles.density}
-    # An SPH solution at this resolution scores ~1e-2 (REFERENCES.md: 8.65e-3 for SSPH); doing nothing
+    # An SPH solution at this resolution scores ~1e-2 (docs/method.md: 8.65e-3 for SSPH); doing nothing
     # scores an order of magnitude worse, which is what lets the end-to-end bound tell them apart.
     assert sod.l1_density(initial, 0.2) > 0.1

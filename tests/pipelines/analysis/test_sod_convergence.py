@@ -1,5 +1,5 @@
 """Sod's shock tube with SSPH through `spsph run` and the real solver: L1(density) at t = 0.2 against the
-exact Riemann solution and first-order convergence over n_left = 100, 200, 400 (REFERENCES.md "Sod").
+exact Riemann solution and first-order convergence over n_left = 100, 200, 400 (docs/method.md, reference values).
 Skipped only when SPSPH_SOLVER is unset (ctest sets it to the built solver)."""
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ def test_ssph_l1_and_first_order_convergence(tmp_path):
     errors = [l1_at_end(tmp_path, n_left) for n_left in RESOLUTIONS]
     order = sod.convergence_order(RESOLUTIONS, errors)
     print(f"L1(rho) at t = {END_TIME}: {dict(zip(RESOLUTIONS, errors))}, fitted order {order:.3f}")
-    # Issue 2's bound: at most 6e-3 at n_left = 200 (REFERENCES.md's 1D grad-h SSPH scores 4.55e-3; this
+    # Issue 2's bound: at most 6e-3 at n_left = 200 (docs/method.md's 1D grad-h SSPH scores 4.55e-3; this
     # solver measured 4.59e-3). A sharper bound would track details of the viscosity, not correctness.
     assert errors[1] <= 6e-3
     # First order (shocks and the contact are captured at O(h)): measured 0.91 (100 -> 200) and 0.98

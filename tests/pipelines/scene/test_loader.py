@@ -274,7 +274,7 @@ def test_overrides_replace_keys_and_their_alternatives(tmp_path):
 
 
 def test_neighbours_give_eta():
-    """N = V_D (gamma_K eta)^D: eta = 1.2348 is ~48 neighbours for M4 in 3D (REFERENCES.md, Kernels)."""
+    """N = V_D (gamma_K eta)^D: eta = 1.2348 is ~48 neighbours for M4 in 3D (docs/method.md "The choices")."""
     from spsph.scene.kernels import eta_from_neighbours
 
     assert eta_from_neighbours("cubic_spline", 3, 48.0) == pytest.approx(1.2348, abs=1e-4)

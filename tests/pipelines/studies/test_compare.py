@@ -89,7 +89,7 @@ def test_charts_and_report_are_written(sod_matrix):
 
 @needs_solver
 def test_sod_fitted_order_is_first(sod_matrix):
-    # Sod's L1(density) converges at first order for SPH (REFERENCES.md: 0.96 for SSPH over 100-800); the
+    # Sod's L1(density) converges at first order for SPH (docs/method.md's 1D grad-h SSPH values: order 0.96 over 100-800); the
     # issue's tolerance [0.7, 1.3] covers the fit over three resolutions for every method.
     # That holds for the methods with adaptive h. A method with constant h (WCSPH, a liquid method) keeps the
     # initial h of each side while the gas expands and compresses by up to 4x: its error does not fall with
@@ -159,7 +159,7 @@ def test_reference_kinds_are_validated(tmp_path, reference, message):
 
 
 def test_monaghan_ode_matches_the_tabulated_semi_axes():
-    # REFERENCES.md's RK4 values (5 digits): the same ODE at 2e6 steps per unit time agrees to rounding.
+    # docs/method.md's RK4 values (5 digits): the same ODE at 2e6 steps per unit time agrees to rounding.
     table = load_scene("elliptical_drop").reference["semi_axis_x"]
     times = np.array([t for t, _ in table])
     np.testing.assert_allclose(monaghan_semi_axis(100.0, times), [a for _, a in table], atol=6e-6)

@@ -32,7 +32,7 @@ def test_failures_are_classified_from_the_solvers_message(message, expected):
 
 
 def test_monaghan_reference_matches_references_md():
-    # REFERENCES.md (RK4): a = 0.69482, p_c/rho = 3066 at t = 0.0038; a = 0.51427, p_c/rho = 1222 at 0.0076.
+    # docs/method.md (RK4): a = 0.69482, p_c/rho = 3066 at t = 0.0038; a = 0.51427, p_c/rho = 1222 at 0.0076.
     # Printed to 5 digits (a) and 4 digits (p_c): half a unit of the last digit.
     a, pressure = liquids.elliptical_drop_reference(0.0038)
     assert a == pytest.approx(0.69482, abs=5e-6) and pressure == pytest.approx(3066.0, abs=0.5)
