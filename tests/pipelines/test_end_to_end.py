@@ -27,11 +27,10 @@ def methods() -> list[str]:
     return solver.list_methods() if solver.SOLVER_ENVIRONMENT in os.environ else []
 
 
-def test_scene_loader_knows_exactly_the_solvers_methods():
-    # The loader validates [method] name without running the solver, so it keeps its own list; the solver's
-    # registry (src/methods/registry.hpp) is the source, and this keeps the two equal.
-    from spsph.scene import loader
-    assert sorted(loader.METHODS) == sorted(solver.list_methods())
+def test_the_description_lists_the_methods_of_list_methods():
+    # Scenes are validated against the solver's description (--describe); it names the registry's methods,
+    # in the registry's order, as --list-methods does.
+    assert list(solver.solver_description().method_names) == solver.list_methods()
 
 
 @pytest.mark.parametrize("method", methods())
@@ -75,7 +74,7 @@ def test_sod_n_left_50(tmp_path, method):
     assert entries[-1].time == pytest.approx(0.2, rel=1e-9) and len(entries) == 11
     frame = frames.read_frame(entries[-1].path)
     error = sod.l1_density(frame, entries[-1].time)
-    # REFERENCES.md: 1D grad-h SSPH converges at first order, L1 = 8.65e-3 at 100 particles in the left
+    # docs/method.md: 1D grad-h SSPH converges at first order, L1 = 8.65e-3 at 100 particles in the left
     # half, so ~1.7e-2 at 50. An unchanged initial condition scores 0.157 (test_sod). 0.04 admits any
     # method within ~2.3x of that SSPH and rejects a solver that did not move the gas. A method with a
     # constant h (run.json smoothing_length, WCSPH: 0.074 measured) smooths the 1/8-density side over twice
