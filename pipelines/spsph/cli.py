@@ -1,5 +1,5 @@
-"""The spsph command line: `spsph run <scene>`, `spsph preview <scene>`, `spsph view <run>`, `spsph main`,
-`spsph validate`, `spsph compare <scene>`, `spsph stability`.
+"""The spsph command line: `spsph run <scene>`, `spsph preview <scene>`, `spsph view <run>`, `spsph main`, and
+the studies (studies/): `spsph validate`, `spsph compare <scene>`, `spsph stability`, `spsph liquids`.
 
 Each subcommand is one add_<name>_parser function that registers its arguments and handler; scenes are
 the TOML files of pipelines/scenes/ (or a path to one), built through runs.load_scene.
@@ -13,7 +13,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from . import __version__, compare, docs, main_job, runs, solver, stability, validation, view
+from . import __version__, docs, main_job, runs, solver, view
+from .studies import compare, liquids, stability, validation
 from .scene import SceneError, shipped_scenes, write_preview
 
 
@@ -42,6 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_compare_parser(subcommands)
     add_stability_parser(subcommands)
     add_docs_parser(subcommands)
+    add_liquids_parser(subcommands)
     return parser
 
 
@@ -50,9 +52,14 @@ def add_run_parser(subcommands: argparse._SubParsersAction) -> None:
     command = subcommands.add_parser("run", help="run one scene with one method",
                                      description="Builds the scene, writes <output-root>/<scene>/<method>/run.h5, "
                                      "runs the solver there and writes metrics.csv, first_last.png and the "
-                                     "ParaView state inspect.pvsm.")
+                                     "ParaView state inspect.pvsm. With --resume, continues that folder's latest "
+                                     "checkpoint instead (after a kill or a full disk, or to a later --end-time), "
+                                     "building nothing again.")
     _add_scene_arguments(command)
     _add_solver_arguments(command)
+    command.add_argument("--resume", action="store_true",
+                         help="continue the run folder's latest checkpoint (spsph-solver --restart); with "
+                         "--end-time, to that later time")
     command.set_defaults(handler=_run_command)
 
 
@@ -169,12 +176,24 @@ def add_docs_parser(subcommands: argparse._SubParsersAction) -> None:
     command.set_defaults(handler=_docs_command)
 
 
+def add_liquids_parser(subcommands: argparse._SubParsersAction) -> None:
+    """`spsph liquids`: free surfaces and liquids, every method, against their references."""
+    summary = "free surfaces and liquids: every method against the references"
+    command = subcommands.add_parser("liquids", help=summary, description=liquids.run_study.__doc__)
+    command.add_argument("--out", type=Path, default=Path("runs") / "liquids", help="output folder (runs/liquids)")
+    command.add_argument("--quick", action="store_true", help="the small cases of the test suite, no studies")
+    command.add_argument("--studies-only", action="store_true",
+                         help="only the drop's eta/alpha study and the dam break's study")
+    command.set_defaults(handler=_liquids_command)
+
+
 def _add_scene_arguments(command: argparse.ArgumentParser) -> None:
     command.add_argument("scene", help=f"a scene file (.toml) or a shipped scene: {', '.join(shipped_scenes())}")
     command.add_argument("--method", help="SPH method (spsph-solver --list-methods); default: the scene's")
     command.add_argument("--n", type=int, help="resolution: particles per unit length (sod_1d: particles in "
                          "the left state [0, 0.5))")
-    command.add_argument("--kernel", help="cubic_spline, wendland_c2 or wendland_c4; default: the scene's")
+    command.add_argument("--kernel", help=f"{', '.join(solver.solver_description().kernel_names)}; default: the "
+                         "scene's")
     command.add_argument("--end-time", type=float, help="physical end time; default: the scene's")
     command.add_argument("--output-interval", type=float, help="time between frames; default: the scene's")
     command.add_argument("--jitter", type=float, help="seeded lattice displacement in spacings "
@@ -213,9 +232,19 @@ def _solver_arguments(arguments: argparse.Namespace) -> list[str]:
 
 def _run_command(arguments: argparse.Namespace) -> int:
     solver_path = solver.find_solver()
-    scene, particles = runs.load_scene(arguments.scene, _scene_options(arguments), force=arguments.force)
-    run = runs.prepare_run(scene, particles, runs.default_run_dir(arguments.output_root, particles),
-                           _solver_arguments(arguments))
+    if arguments.resume:
+        run = runs.resume_run(arguments.scene, _scene_options(arguments), arguments.output_root,
+                              _solver_arguments(arguments))
+        done = runs.completed_time(run)
+        if done is not None and (arguments.end_time is None or arguments.end_time <= done):
+            print(f"{run.run_dir}: already completed to t = {done:g}; nothing to resume (a later --end-time "
+                  "continues it)")
+            return 0
+        print(f"resuming {run.run_dir} from {run.solver_input.name}")
+    else:
+        scene, particles = runs.load_scene(arguments.scene, _scene_options(arguments), force=arguments.force)
+        run = runs.prepare_run(scene, particles, runs.default_run_dir(arguments.output_root, particles),
+                               _solver_arguments(arguments))
     result = runs.run_scene(run, solver_path)
     print("\n".join(runs.summary_lines(result)))
     if result.has_frames and not arguments.no_states:
@@ -284,6 +313,11 @@ def _docs_command(arguments: argparse.Namespace) -> int:
     for message in missing:
         print(f"  left as it was: {message}")
     return 1 if (arguments.check and stale) or missing else 0
+
+
+def _liquids_command(arguments: argparse.Namespace) -> int:
+    liquids.run_study(arguments.out, quick=arguments.quick, studies_only=arguments.studies_only)
+    return 0
 
 
 def _validate_command(arguments: argparse.Namespace) -> int:

@@ -1,9 +1,13 @@
 """Runs of scenes: a scene file and overrides -> particles -> run file -> solver -> metrics.csv and
-first_last.png; many runs side by side (a few solver processes at a time); the ParaView states."""
+first_last.png; the ParaView states. The one executor of the pipeline: execute (one run) and run_all (many
+side by side, a few solver processes at a time), which every subcommand and study runs the solver through."""
 
 from __future__ import annotations
 
+import json
+import math
 import os
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -77,14 +81,20 @@ class SceneRun:
     """One run, ready to start: its run file is written."""
 
     scene: Scene
-    particles: Particles
+    particles: Particles  # the initial particles (the run file's)
     run_dir: Path
     solver_arguments: list[str]
+    start_file: Path | None = None  # what the solver reads: the run file, or a checkpoint when resuming
 
     @property
     def run_file(self) -> Path:
         """<run_dir>/run.h5."""
         return self.run_dir / RUN_FILE_NAME
+
+    @property
+    def solver_input(self) -> Path:
+        """The file the solver starts from."""
+        return self.start_file or self.run_file
 
 
 @dataclass
@@ -121,6 +131,42 @@ def default_run_dir(output_root: Path, particles: Particles) -> Path:
     return output_root / particles.scene_name / particles.parameters["method"]
 
 
+# What --resume continues as it was built: the options that would change the particles or the frames' cadence.
+_BUILD_OPTIONS = {"n": "--n", "kernel": "--kernel", "jitter": "--jitter", "output_interval": "--output-interval"}
+
+
+def resume_run(scene: str | os.PathLike, options: SceneOptions, output_root: Path,
+               solver_arguments: Sequence[str] = ()) -> SceneRun:
+    """The run folder <output_root>/<scene>/<method>/ continued from its latest checkpoint (the solver's
+    --restart), after a kill, a full disk or with a later end time (options.end_time): the scene is read for
+    its name and method only, and neither the particles nor the run file are built again. ValueError when an
+    option would need a new run file, or when the folder has no checkpoint."""
+    changed = [flag for name, flag in _BUILD_OPTIONS.items() if getattr(options, name) is not None]
+    if options.overrides:
+        changed.append("--set")
+    if changed:
+        raise ValueError(f"--resume continues the run as it was built, so {', '.join(changed)} cannot apply "
+                         "(only --method, --end-time, --threads and --solver-arg can)")
+    loaded = load_scene_file(scene)
+    run_dir = output_root / loaded.name / (options.method or loaded.parameters["method"])
+    checkpoints = sorted(run_dir.glob("checkpoint_*.h5"))  # checkpoint_%09d: in step order
+    if not checkpoints or not (run_dir / RUN_FILE_NAME).is_file():
+        raise ValueError(f"{run_dir}: no run file and checkpoint to resume (start it with spsph run "
+                         f"{loaded.name} first)")
+    end_time = [] if options.end_time is None else ["--end-time", repr(float(options.end_time))]
+    return SceneRun(loaded, runfile.read_run_file(run_dir / RUN_FILE_NAME), run_dir,
+                    ["--restart", *end_time, *solver_arguments], checkpoints[-1])
+
+
+def completed_time(run: SceneRun) -> float | None:
+    """The time a resumable run already completed to (its run.json says so), else None."""
+    info_path = run.run_dir / solver.RUN_JSON
+    if not info_path.is_file():
+        return None
+    info = json.loads(info_path.read_text())
+    return float(info["time"]) if info.get("outcome") == "completed" else None
+
+
 def finish_run(run: SceneRun, exit_code: int, info: dict) -> RunResult:
     """metrics.csv (from the scene's analysis) and first_last.png of a run that wrote frames."""
     result = RunResult(run, exit_code, info, [])
@@ -131,35 +177,68 @@ def finish_run(run: SceneRun, exit_code: int, info: dict) -> RunResult:
     return result
 
 
-def run_scene(run: SceneRun, solver_path: Path) -> RunResult:
-    """Runs the solver (its progress on the terminal), then finish_run."""
-    exit_code, info = solver.run(run.run_file, run.run_dir, run.solver_arguments, solver=solver_path)
-    return finish_run(run, exit_code, info)
+@dataclass
+class RunRecord:
+    """What one solver process did: its exit code, run.json (solver.run's stand-in where it wrote none), and
+    its wall time and peak memory, the solver's own where run.json gives them."""
+
+    exit_code: int
+    info: dict
+    wall_time_s: float
+    peak_memory_mib: float
 
 
-def run_side_by_side(runs: Sequence[SceneRun], solver_path: Path, parallel: int,
-                     on_finished: Callable[[RunResult], None] | None = None) -> list[RunResult]:
-    """Runs the solver on every run, at most `parallel` processes at a time, each writing its output to
-    <run>/solver.log; each run is finished (finish_run, then on_finished) in this thread as it ends.
-    The costliest runs start first (estimated_cost), so that the last to end is a short one. Returns the
-    results in the order of `runs`. Ctrl-C stops the runs not yet started; the running solvers get the
-    signal too and checkpoint."""
-    results: list[RunResult | None] = [None] * len(runs)
-    order = sorted(range(len(runs)), key=lambda index: estimated_cost(runs[index].particles), reverse=True)
-    pool = ThreadPoolExecutor(max_workers=max(1, parallel))
+def execute(run: SceneRun, solver_path: Path, progress: bool = False) -> RunRecord:
+    """Runs the solver on the run's file into its folder: with progress, its progress on the terminal; else
+    its output in <run>/solver.log (for runs side by side)."""
+    start = time.perf_counter()
+    exit_code, info = solver.run(run.solver_input, run.run_dir, run.solver_arguments, progress=progress,
+                                 solver=solver_path, log_file=None if progress else run.run_dir / SOLVER_LOG_NAME)
+    wall = float(info.get("wall_time_s", time.perf_counter() - start))
+    peak = float(info.get("peak_resident_bytes", 0))
+    return RunRecord(exit_code, info, wall, peak / 2**20 if peak > 0 else math.nan)
+
+
+def run_all(prepared: Sequence[SceneRun], solver_path: Path, jobs: int,
+            finished: Callable[[int, RunRecord, int], None] | None = None) -> list[RunRecord]:
+    """Runs every prepared run, at most `jobs` solver processes at a time (execute, output to solver.log), the
+    costliest first (estimated_cost), so that the last to end is a short one; finished(index, record, done) is
+    called in this thread as each ends, done counting the runs ended so far. Returns the records in the order
+    of `prepared`. Ctrl-C stops the runs not yet started; the running solvers get the signal too and
+    checkpoint."""
+    records: list[RunRecord | None] = [None] * len(prepared)
+    order = sorted(range(len(prepared)), key=lambda index: estimated_cost(prepared[index].particles), reverse=True)
+    pool = ThreadPoolExecutor(max_workers=max(1, jobs))
     try:
-        futures: dict[Future, int] = {
-            pool.submit(solver.run, runs[index].run_file, runs[index].run_dir, runs[index].solver_arguments, False,
-                        solver_path, runs[index].run_dir / SOLVER_LOG_NAME): index
-            for index in order}
-        for future in as_completed(futures):
+        futures: dict[Future, int] = {pool.submit(execute, prepared[index], solver_path): index for index in order}
+        for done, future in enumerate(as_completed(futures), start=1):
             index = futures[future]
-            exit_code, info = future.result()
-            results[index] = finish_run(runs[index], exit_code, info)
-            if on_finished is not None:
-                on_finished(results[index])
+            records[index] = future.result()
+            if finished is not None:
+                finished(index, records[index], done)
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+    return [record for record in records if record is not None]
+
+
+def run_scene(run: SceneRun, solver_path: Path) -> RunResult:
+    """Runs the solver (its progress on the terminal), then finish_run."""
+    record = execute(run, solver_path, progress=True)
+    return finish_run(run, record.exit_code, record.info)
+
+
+def run_side_by_side(prepared: Sequence[SceneRun], solver_path: Path, parallel: int,
+                     on_finished: Callable[[RunResult], None] | None = None) -> list[RunResult]:
+    """run_all, each run finished (finish_run, then on_finished) in this thread as it ends; the results in the
+    order of `prepared`."""
+    results: list[RunResult | None] = [None] * len(prepared)
+
+    def finished(index: int, record: RunRecord, done: int) -> None:
+        results[index] = finish_run(prepared[index], record.exit_code, record.info)
+        if on_finished is not None:
+            on_finished(results[index])
+
+    run_all(prepared, solver_path, parallel, finished)
     return [result for result in results if result is not None]
 
 

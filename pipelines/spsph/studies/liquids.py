@@ -2,28 +2,29 @@
 atmosphere, run for every method with and without an atmosphere, scored against their references, and
 every outcome (failures included) recorded as one CSV row (the stability map's data).
 
-    from spsph.analysis import liquids
+    from spsph.studies import liquids
     rows = liquids.run_matrix(output_root, cases=liquids.TEST_CASES)   # writes liquids.csv
+
+`spsph liquids` runs the full set (run_study).
 """
 
 from __future__ import annotations
 
-import csv
 import math
-import os
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from .. import frames, runfile, solver
+from .. import frames, runs, solver
+from ..analysis import max_pressure_clamps, references, write_rows_csv
 from ..plots import save_png
-from ..scene import build_particles, load_scene
-from . import references
+from ..scene import SCENES_DIR, build_particles, load_scene
 
-SCENES = Path(__file__).resolve().parents[2] / "scenes"
+SCENES = SCENES_DIR  # the shipped scenes
 CSV_COLUMNS = ("case", "scene", "method", "atmosphere", "particles", "outcome", "failure", "message", "time",
                "steps", "pressure_clamps", "wall_crossings", "atmosphere_escaped", "metric", "value", "reference",
                "error", "tolerance", "within_tolerance", "central_pressure_over_rho", "central_pressure_reference",
@@ -34,7 +35,7 @@ CSV_COLUMNS = ("case", "scene", "method", "atmosphere", "particles", "outcome", 
 
 def elliptical_drop_reference(t_end: float) -> tuple[float, float]:
     """(a, p_c / rho) at t_end of Monaghan's (1994) drop with A(0) = 100: p_c / rho = 1/2 a^2 (A^2 - dA/dt)
-    (REFERENCES.md), from the ODE of references.monaghan_state."""
+    (Monaghan 1994; docs/method.md, reference values), from the ODE of references.monaghan_state."""
     state = references.monaghan_state(100.0, np.array([t_end]))[0]
     big_a, a = state
     return float(a), float(0.5 * a**2 * (big_a**2 - references.monaghan_rates(state)[0]))
@@ -95,15 +96,6 @@ def classify_failure(info: dict) -> str:
         if key in message:
             return name
     return "no_run" if outcome == "no_run_json" else "other"
-
-
-def _max_pressure_clamps(run_dir: Path) -> int:
-    path = run_dir / "diagnostics.csv"
-    if not path.is_file():
-        return 0
-    with open(path) as stream:
-        values = [float(row["pressure_clamps"]) for row in csv.DictReader(stream) if row.get("pressure_clamps")]
-    return int(max(values, default=0.0))
 
 
 @dataclass
@@ -168,7 +160,7 @@ def elliptical_drop_metric(fr: Frames, _: dict) -> tuple[str, float, float]:
 def elliptical_drop_central_pressure(fr: Frames) -> tuple[float, float]:
     """(measured, Monaghan) p_c / rho at the last frame: the mean of P / (rho (1 - s^2)) over the liquid with
     s^2 = (x / a)^2 + (y a)^2 < 0.2^2, a the ODE's semi-axis; exact for the analytic field p = p_c (1 - s^2)
-    (REFERENCES.md: p_c / rho = 1/2 a^2 (A^2 - dA/dt))."""
+    (Monaghan 1994: p_c / rho = 1/2 a^2 (A^2 - dA/dt))."""
     a, reference = elliptical_drop_reference(fr.last_time)
     mask = _fluid_mask(fr.regions(fr.last))
     position = fr.last["position"][mask]
@@ -254,14 +246,13 @@ def run_case(case: Case, method: str, output_root: Path, threads: int = 1) -> di
     scene = load_scene(scene_with_atmosphere(case, folder)).with_overrides({**case.overrides, "method.name": method})
     particles = build_particles(scene, report=lambda _: None)
     particles.parameters["threads"] = threads
-    runfile.write_run_file(folder / "run.h5", particles)
-    exit_code, info = solver.run(folder / "run.h5", folder, (), progress=False)
+    info = runs.execute(runs.prepare_run(scene, particles, folder), solver.find_solver()).info
     row = {"case": case.name, "scene": case.scene, "method": method,
            "atmosphere": _atmosphere_label(particles),
            "particles": particles.count, "outcome": info.get("outcome", "unknown"),
            "failure": classify_failure(info), "message": str(info.get("message", ""))[:200],
            "time": info.get("time", ""), "steps": info.get("steps", ""),
-           "pressure_clamps": _max_pressure_clamps(folder), "wall_time_s": info.get("wall_time_s", "")}
+           "pressure_clamps": max_pressure_clamps(folder), "wall_time_s": info.get("wall_time_s", "")}
     fr = _frames(folder, particles)
     tolerance = TOLERANCES[case.scene]
     row.update(wall_crossings="", atmosphere_escaped="", metric="", value="", reference="", error="",
@@ -302,13 +293,8 @@ def run_matrix(output_root: Path, cases: tuple[Case, ...], methods: list[str] | 
 
 
 def write_csv(target: Path, rows: list[dict], columns: tuple[str, ...] | list[str] = CSV_COLUMNS) -> None:
-    """The rows as CSV (columns: the matrix's by default), written to a temporary name and renamed."""
-    temporary = target.with_name(target.name + ".tmp")
-    with open(temporary, "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=columns)
-        writer.writeheader()
-        writer.writerows(rows)
-    os.replace(temporary, target)
+    """The rows as CSV (columns: the matrix's by default), written atomically (analysis.write_rows_csv)."""
+    write_rows_csv(target, rows, columns)
 
 
 def best(rows: list[dict], case: str) -> dict:
@@ -416,7 +402,7 @@ def _plot_eta_study(rows: list[dict], target: Path) -> None:
     save_png(figure, target)
 
 
-# Martin & Moyce's (1952, Fig. 3) smaller column, a = 1.125 in (REFERENCES.md "Dam break"): (T, Z/a). The
+# Martin & Moyce's (1952, Fig. 3) smaller column, a = 1.125 in (via PySPH's db_exp_data.py): (T, Z/a). The
 # scene scores the a = 2.25 in series; the two differ by 4.2 % at T = 2.98 (the experiment's own spread).
 MARTIN_MOYCE_SMALL_COLUMN = ((0.849, 1.245), (1.212, 1.443), (1.602, 1.884), (2.283, 2.689), (2.950, 3.728),
                              (3.598, 4.528), (3.905, 4.999), (4.592, 5.841), (4.961, 6.271), (5.316, 6.717))
@@ -534,18 +520,19 @@ def plot_dam_break_study(curves: dict, rows: list[dict], references: tuple, targ
     save_png(figure, target)
 
 
-if __name__ == "__main__":
-    import sys
-
-    root = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("runs/liquids")
-    if "--studies" in sys.argv:  # only the drop's eta/alpha and the dam break's studies (the full set ends so)
-        for result in eta_study(root) + dam_break_study(root):
-            print(result)
-        sys.exit(0)
-    for result in run_matrix(root, TEST_CASES if "--quick" in sys.argv else VALIDATION_CASES):
-        print(",".join(str(result[key]) for key in ("case", "method", "outcome", "failure", "value", "reference",
-                                                    "error", "pressure_clamps", "wall_crossings",
-                                                    "atmosphere_escaped")))
-    if "--quick" not in sys.argv:
-        for result in eta_study(root) + dam_break_study(root):
-            print(result)
+def run_study(output_root: Path, quick: bool = False, studies_only: bool = False,
+              report: Callable[[str], None] = print) -> None:
+    """`spsph liquids`: the elliptical drop, the water column, the dam break and the gas disc in a thin
+    atmosphere, with every method the solver lists, with and without an atmosphere, each scored against its
+    reference: <out>/liquids.csv, one row per run (failures included; TEST_CASES when quick, else
+    VALIDATION_CASES), one line per run on the terminal; then (unless quick) the drop's eta and alpha study
+    (elliptical_drop_eta.csv, .png) and the dam break's resolution study (dam_break_study.csv,
+    dam_break_front.png); with studies_only, those alone."""
+    if not studies_only:
+        for result in run_matrix(output_root, TEST_CASES if quick else VALIDATION_CASES):
+            report(",".join(str(result[key]) for key in ("case", "method", "outcome", "failure", "value", "reference",
+                                                         "error", "pressure_clamps", "wall_crossings",
+                                                         "atmosphere_escaped")))
+    if studies_only or not quick:
+        for result in eta_study(output_root) + dam_break_study(output_root):
+            report(str(result))
