@@ -61,7 +61,8 @@ std::string find_instability(const ParticleSet<Dim>& p, const Box<Dim>& box, dou
   auto describe = [&](std::size_t k, const std::string& quantity, double value, const std::string& expected) {
     std::ostringstream msg;
     msg.precision(10);
-    msg << "particle " << p.particle_id[k] << ": " << quantity << " = " << value << " (" << expected << ")";
+    msg << (p.is_wall(k) ? "wall particle " : "particle ") << p.particle_id[k] << ": " << quantity << " = "
+        << value << " (" << expected << ")";
     return msg.str();
   };
   for (std::size_t k = 0; k < p.position.size(); ++k) {
@@ -74,7 +75,10 @@ std::string find_instability(const ParticleSet<Dim>& p, const Box<Dim>& box, dou
       }
     }
     if (!eos.valid_internal_energy(p.material_id[k], p.internal_energy[k])) {
-      return describe(k, "internal_energy", p.internal_energy[k], "invalid for the material's EoS");
+      return describe(k, "internal_energy", p.internal_energy[k],
+                      p.is_wall(k) ? "invalid for the material's EoS: a wall of a gas needs a pressure, e.g. "
+                                     "domain.wall_pressure or wall.pressure in the scene"
+                                   : "invalid for the material's EoS");
     }
     if (!(p.smoothing_length[k] >= h_min && p.smoothing_length[k] <= h_max)) {
       return describe(k, "smoothing_length", p.smoothing_length[k], "outside [h_min, h_max]");

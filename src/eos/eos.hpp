@@ -263,6 +263,21 @@ class EosTable {
     if (!(ratio > 0.0)) return std::nullopt;
     return tait->rho0 * std::pow(ratio, 1.0 / tait->gamma);
   }
+  /// u(rho, P) of a gas (ideal: P / ((gamma - 1) rho); stiffened: (P + gamma p_inf) / ((gamma - 1) rho))
+  /// where that u is positive; none for the other EoS or where it is not.
+  [[nodiscard]] std::optional<double> gas_internal_energy(int material, double rho, double pressure) const {
+    const auto& eos = table_[static_cast<std::size_t>(material)];
+    double u = 0.0;
+    if (const auto* ideal = std::get_if<IdealGas>(&eos)) {
+      u = pressure / ((ideal->gamma - 1.0) * rho);
+    } else if (const auto* stiffened = std::get_if<StiffenedGas>(&eos)) {
+      u = (pressure + stiffened->gamma * stiffened->p_inf) / ((stiffened->gamma - 1.0) * rho);
+    } else {
+      return std::nullopt;
+    }
+    if (!(u > 0.0) || !std::isfinite(u)) return std::nullopt;
+    return u;
+  }
   /// Whether u is a valid specific internal energy: u > 0 for gases, u >= 0 for Tillotson (0 is the cold
   /// state), any finite u for barotropic materials (which carry but never use it).
   [[nodiscard]] bool valid_internal_energy(int material, double u) const {

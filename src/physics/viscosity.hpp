@@ -79,6 +79,16 @@ inline void viscosity_pair_symmetric(const ForceView<Dim>& view, const PairGeom<
   const double v_sig = p.sound_speed[i] + p.sound_speed[j] - view.parameters.viscosity_beta * mu_ij;
   acc_i.signal_velocity = std::max(acc_i.signal_velocity, v_sig);
   acc_j.signal_velocity = std::max(acc_j.signal_velocity, v_sig);
+  // Against a wall particle the viscous term sees the wall's no-slip velocity v~_w = 2 v_w - <v_f> (Adami,
+  // Hu & Adams 2012, J. Comput. Phys. 231, 7057, eq. 23); a free-slip wall has no viscous term.
+  double v_dot_r = g.v_dot_r;
+  if (!p.wall_velocity.empty() && p.is_wall(i) != p.is_wall(j)) {
+    if (!view.parameters.no_slip_walls) return;
+    const Vec<Dim>& v_i = p.is_wall(i) ? p.wall_velocity[i] : p.velocity[i];
+    const Vec<Dim>& v_j = p.is_wall(j) ? p.wall_velocity[j] : p.velocity[j];
+    v_dot_r = (v_i - v_j).dot(g.r_ij);
+  }
+  const double mu_viscous = std::min(v_dot_r * g.inverse_r, 0.0);
   // No branch on mu_ij < 0: a receding pair has mu_ij = 0, hence pi_ij = 0 and adds exactly nothing,
   // and the loop avoids a mispredicted jump on half of the pairs.
   const double alpha_ij =
@@ -86,12 +96,12 @@ inline void viscosity_pair_symmetric(const ForceView<Dim>& view, const PairGeom<
           ? 0.5 * (p.viscosity_alpha[i] * p.balsara[i] + p.viscosity_alpha[j] * p.balsara[j])
           : view.parameters.viscosity_alpha * 0.5 * (p.balsara[i] + p.balsara[j]);
   const double rho_ij = 0.5 * (p.density[i] + p.density[j]);
-  const double pi_ij = -0.5 * alpha_ij * v_sig * mu_ij / rho_ij;
+  const double pi_ij = -0.5 * alpha_ij * v_sig * mu_viscous / rho_ij;
   // Radial kernels: the mean gradient is gradient_mean r_ij, so v_ij . gradW_ij = gradient_mean v_dot_r.
   const double gradient_mean = 0.5 * (g.gradient_i + g.gradient_j);
   acc_i.acceleration -= (p.mass[j] * pi_ij * gradient_mean) * g.r_ij;
   acc_j.acceleration += (p.mass[i] * pi_ij * gradient_mean) * g.r_ij;
-  const double work = gradient_mean * g.v_dot_r;
+  const double work = gradient_mean * v_dot_r;
   acc_i.du_dt += 0.5 * p.mass[j] * pi_ij * work;
   acc_j.du_dt += 0.5 * p.mass[i] * pi_ij * work;
 }

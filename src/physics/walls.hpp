@@ -21,7 +21,8 @@ Vec<Dim> gravity_vector(const MethodParameters& parameters) {
 /// Wall states from the fluid within each wall particle's support (Adami, Hu & Adams 2012, J. Comput. Phys.
 /// 231, 7057):
 ///   P_w = [sum_f P_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf] / sum_f W_wf   (eq. 27; fixed walls: a_w = 0)
-///   rho_w = rho(P_w) through the wall material's EoS where it is barotropic (eq. 28)
+///   rho_w = rho(P_w) through the wall material's EoS where it is barotropic (eq. 28); a gas wall keeps its
+///   density and takes u_w = u(rho_w, P_w), so that its EoS gives P_w (and DISPH's x = (gamma-1) m u sees it)
 ///   v~_w = 2 v_w - sum_f v_f W_wf / sum_f W_wf   (eqs. 22-23; the no-slip velocity, for the viscous term)
 /// A wall particle with no fluid in reach keeps the state of the density pass.
 /// for_each_candidate(w, f) calls f(j) for every j within reach of wall particle w (its support at least).
@@ -60,7 +61,11 @@ void extrapolate_wall_states(ParticleSet<Dim>& p, const Box<Dim>& box,
     }
     const double pressure = (pressure_sum + g.dot(weighted_offset)) / weight;
     const int material = p.material_id[k];
-    if (const auto rho = eos.barotropic_density(material, pressure)) p.density[k] = *rho;
+    if (const auto rho = eos.barotropic_density(material, pressure)) {
+      p.density[k] = *rho;
+    } else if (const auto u = eos.gas_internal_energy(material, p.density[k], pressure)) {
+      p.internal_energy[k] = *u;
+    }
     p.pressure[k] = pressure;
     p.sound_speed[k] = eos.sound_speed(material, p.density[k], p.internal_energy[k]);
     p.wall_velocity[k] = parameters.no_slip_walls ? Vec<Dim>(2.0 * p.velocity[k] - velocity_sum / weight)
