@@ -34,6 +34,8 @@ SOLVER_PARAMETER_TYPES: dict[str, type] = {
     "gravity_z": float,
     "wcsph_delta": float,
     "wall_slip": str,
+    "acceleration_cfl": float,
+    "viscous_cfl": float,
 }
 
 # Per-particle scalar fields that must be finite and strictly positive.

@@ -43,6 +43,8 @@ struct RunConfig {
   double gravity_z = 0.0;
   double wcsph_delta = 0.1;
   std::string wall_slip = "no_slip";
+  double acceleration_cfl = 0.25;
+  double viscous_cfl = 0.125;
   std::vector<Material> materials{Material{}};
 };
 
@@ -84,6 +86,10 @@ void for_each_parameter(Config& c, F&& f) {
   f("gravity_z", c.gravity_z, "uniform gravitational acceleration, z component");
   f("wcsph_delta", c.wcsph_delta, "WCSPH delta-SPH density diffusion delta (Antuono et al. 2010; 0: off)");
   f("wall_slip", c.wall_slip, "wall boundary particles: no_slip or free_slip (Adami, Hu & Adams 2012)");
+  f("acceleration_cfl", c.acceleration_cfl, "acceleration limit: dt <= C_a sqrt(h / |a|) (0: off)");
+  f("viscous_cfl", c.viscous_cfl,
+    "viscous limit: dt <= C_v h^2 / nu, nu = alpha h v_sig / (2 (D + 2)) of the artificial viscosity (0: "
+    "off)");
 }
 
 }  // namespace spsph

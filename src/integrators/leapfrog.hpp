@@ -11,8 +11,11 @@
 
 namespace spsph {
 
-/// dt_i = min(2 C gamma_K h_i / v_sig,i , C_D h_i^2 / D_i)
-/// (CFL: SWIFT hydro time step, REFERENCES.md "Dissipation"; explicit diffusion limit: REFERENCES.md)
+/// dt_i = min(2 C gamma_K h_i / v_sig,i , C_D h_i^2 / D_i, C_a sqrt(h_i / |a_i|), C_v h_i^2 / nu_i)
+/// (CFL: SWIFT hydro time step, REFERENCES.md "Dissipation"; explicit diffusion limit: REFERENCES.md;
+/// acceleration: Monaghan 1992, Annu. Rev. Astron. Astrophys. 30, 543, dt <= C sqrt(h / |a|); viscous limit
+/// dt <= C_v h^2 / nu with the artificial viscosity's effective nu = alpha h v_sig / (2 (D + 2)), the
+/// continuum limit of the Monaghan 1997 term with v_sig ~ 2c, Monaghan 2005, Rep. Prog. Phys. 68, 1703)
 template <class Kernel, int Dim>
 double particle_time_step(const ParticleSet<Dim>& p, const RunConfig& config, std::size_t k) {
   const double h = p.smoothing_length[k];
@@ -20,6 +23,15 @@ double particle_time_step(const ParticleSet<Dim>& p, const RunConfig& config, st
   double dt = 2.0 * config.cfl * Kernel::template gamma<Dim>() * h / v_sig;
   if (p.diffusion_coefficient[k] > 0.0)
     dt = std::min(dt, config.diffusion_cfl * h * h / p.diffusion_coefficient[k]);
+  if (config.acceleration_cfl > 0.0) {
+    const double a = p.acceleration[k].norm();
+    if (a > 0.0) dt = std::min(dt, config.acceleration_cfl * std::sqrt(h / a));
+  }
+  if (config.viscous_cfl > 0.0) {
+    const double alpha = p.viscosity_alpha.empty() ? config.viscosity_alpha : p.viscosity_alpha[k];
+    const double nu = alpha * h * v_sig / (2.0 * (Dim + 2));
+    if (nu > 0.0) dt = std::min(dt, config.viscous_cfl * h * h / nu);
+  }
   return dt;
 }
 

@@ -1,1 +1,1 @@
-spsph_add_gtest(test_integrators test_gravity.cpp test_smoothing_length_prediction.cpp)
+spsph_add_gtest(test_integrators test_gravity.cpp test_smoothing_length_prediction.cpp test_time_step.cpp)
