@@ -36,6 +36,7 @@ SOLVER_PARAMETER_TYPES: dict[str, type] = {
     "wall_slip": str,
     "acceleration_cfl": float,
     "viscous_cfl": float,
+    "mass_calibration": str,
 }
 
 # Per-particle scalar fields that must be finite and strictly positive.

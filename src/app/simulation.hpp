@@ -18,6 +18,7 @@
 #include "io/text_outputs.hpp"
 #include "io/vtu_writer.hpp"
 #include "methods/ssph/ssph.hpp"
+#include "physics/liquid_start.hpp"
 
 namespace spsph {
 
@@ -141,6 +142,7 @@ class Simulation {
   void initialise() {
     auto& p = data_.particles;
     const auto n = static_cast<std::size_t>(p.size());
+    const std::vector<double> file_density = p.density;  // the run file's, before an estimate replaces it
     if (!data_.has_smoothing_length) {
       const double spacing = std::pow(data_.box.volume() / static_cast<double>(n), 1.0 / Dim);
       for (auto& h : p.smoothing_length) h = data_.config.eta * spacing;
@@ -152,6 +154,7 @@ class Simulation {
         for (std::size_t k = 0; k < n; ++k) p.pseudo_mass[k] = p.mass[k] / p.density[k];
       }
     }
+    if (data_.config.mass_calibration != "none" && data_.has_density) calibrate_masses(file_density);
     if constexpr (requires { Method::clamps_pressure; }) {
       if (!all_ideal()) {
         // General-EoS DISPH starts from Y_i = m_i P_i / rho_i with the mass-weighted density.
@@ -329,6 +332,31 @@ class Simulation {
     return true;
   }
 
+  /// Scales the masses of each barotropic material (mass_calibration = barotropic) or of every material (all)
+  /// so that the summed density of its median fluid particle is
+  /// the run file's (src/physics/liquid_start.hpp). The summed density is the method's own (SPSPH's m y / Z,
+  /// SSPH's sum), or the mass-weighted estimate that DISPH's start takes Y from; WCSPH integrates the file's
+  /// density and is left as it is.
+  void calibrate_masses(const std::vector<double>& file_density) {
+    if constexpr (!requires { Method::density_by_continuity; }) {
+      auto& p = data_.particles;
+      const bool every_material = data_.config.mass_calibration == "all";
+      bool any_calibrated = every_material;
+      for (std::size_t m = 0; m < hydro_.eos().size(); ++m)
+        any_calibrated = any_calibrated || hydro_.eos().is_barotropic(static_cast<int>(m));
+      if (!any_calibrated) return;
+      if constexpr (requires { Method::clamps_pressure; }) {
+        estimate_density_with_mass_weights();
+      } else {
+        RunConfig summed = data_.config;
+        summed.spsph_variant = "summed";
+        Hydro<Method, Dim, Kernel>(p, data_.box, summed).compute_density();
+      }
+      mass_factors_ = liquid_start::mass_factors(p, file_density, p.density, hydro_.eos(), every_material);
+      liquid_start::scale_masses(p, mass_factors_);
+    }
+  }
+
   /// rho_i = sum_j m_j W(r_ij, h_i) with converged h, used only to start Z or Y when the file has none.
   void estimate_density_with_mass_weights() {
     Hydro<Ssph, Dim, Kernel> estimator(data_.particles, data_.box, data_.config);
@@ -435,9 +463,19 @@ class Simulation {
                                                      : 0.0)
         .add("frames", data_.state.next_frame)
         .add("candidate_list_builds_this_run", hydro_.candidate_list_builds())
+        .add("barotropic_mass_factors", mass_factors_json())
         .add("peak_resident_bytes", io::peak_resident_bytes());
     io::write_file_atomically((std::filesystem::path(options_.output_directory) / "run.json").string(),
                               json.str(2));
+  }
+
+  /// The factor each material's masses were scaled by at the start (calibrate_masses), by name.
+  io::JsonObject mass_factors_json() const {
+    io::JsonObject factors;
+    for (std::size_t m = 0; m < mass_factors_.size(); ++m) {
+      factors.add(data_.config.materials[m].name, mass_factors_[m]);
+    }
+    return factors;
   }
 
   void print_progress(double dt, std::chrono::steady_clock::time_point wall_start) const {
@@ -456,6 +494,7 @@ class Simulation {
   Leapfrog<Method, Dim, Kernel> integrator_;
   double dt_min_ = 0.0;
   std::int64_t first_step_ = data_.state.step;
+  std::vector<double> mass_factors_;  // per material, from calibrate_masses (empty: not calibrated)
   std::string message_;
 };
 

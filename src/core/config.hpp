@@ -45,6 +45,7 @@ struct RunConfig {
   std::string wall_slip = "no_slip";
   double acceleration_cfl = 0.25;
   double viscous_cfl = 0.125;
+  std::string mass_calibration = "barotropic";
   std::vector<Material> materials{Material{}};
 };
 
@@ -90,6 +91,9 @@ void for_each_parameter(Config& c, F&& f) {
   f("viscous_cfl", c.viscous_cfl,
     "viscous limit: dt <= C_v h^2 / nu, nu = alpha h v_sig / (2 (D + 2)) of the artificial viscosity (0: "
     "off)");
+  f("mass_calibration", c.mass_calibration,
+    "at the start, scale each material's masses so that the summed density of its median particle is the run "
+    "file's density (summation methods): barotropic (Tait materials only), all, none");
 }
 
 }  // namespace spsph

@@ -49,7 +49,8 @@ SECTION_KEYS: dict[str, tuple[str, ...]] = {
     "gravity": ("acceleration",),
     "atmosphere": ("density_ratio", "density", "pressure", "thickness", "material"),
     "method": ("name", "kernel", "eta", "neighbours", "cfl", "viscosity", "diffusion", "h_tolerance", "h_min",
-               "h_max", "dt_min", "grad_h", "threads", "wall_slip", "wcsph_delta"),
+               "h_max", "dt_min", "grad_h", "threads", "wall_slip", "wcsph_delta", "acceleration_cfl",
+               "viscous_cfl", "mass_calibration"),
     "method.viscosity": ("alpha", "beta", "switch"),
     "method.diffusion": ("alpha", "variant", "cfl"),
 }
@@ -491,13 +492,16 @@ class _SceneBuilder:
             parameters["eta"] = eta_from_neighbours(kernel, self.dimension, neighbours)
         else:
             parameters["eta"] = table.number("eta", 1.2348, above=0.0)
-        for name in ("cfl", "h_tolerance", "h_min", "h_max", "dt_min"):
+        for name in ("cfl", "h_tolerance", "h_min", "h_max", "dt_min", "acceleration_cfl", "viscous_cfl"):
             value = table.number(name, None, above=0.0) if name in ("cfl", "h_tolerance") else \
                 table.number(name, None, minimum=0.0)
             if value is not None:
                 parameters[name] = value
         if table.has("grad_h"):
             parameters["grad_h"] = int(table.boolean("grad_h", True))
+        calibration = table.string("mass_calibration", None, ("barotropic", "all", "none"))
+        if calibration is not None:
+            parameters["mass_calibration"] = calibration
         wall_slip = table.string("wall_slip", None, ("no_slip", "free_slip"))
         if wall_slip is not None:
             parameters["wall_slip"] = wall_slip
