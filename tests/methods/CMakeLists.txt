@@ -1,4 +1,4 @@
-spsph_add_gtest(test_methods test_density.cpp test_conservation.cpp test_spsph_diffusion.cpp test_disph_general_eos.cpp test_walls.cpp)
+spsph_add_gtest(test_methods test_density.cpp test_conservation.cpp test_spsph_diffusion.cpp test_disph_general_eos.cpp test_walls.cpp test_wcsph_contact.cpp)
 
 # Physics end to end through the Python pipeline and the built solver (pytest). The seed's square takes
 # ~25 s of CPU per method, so each method is its own ctest test (ctest -j runs them side by side).

@@ -71,7 +71,9 @@ struct Wcsph {
     acc.du_dt += 0.5 * m_j * (pressure_term * v_ij.dot(grad_w) + pi_ij * v_viscous.dot(grad_w));
 
     acc.pseudo_density_rate += rho_i * (m_j / rho_j) * v_ij.dot(grad_w);
-    if (wall_j || prm.density_diffusion_delta <= 0.0) return;
+    // The diffusive term smooths a density that is continuous; across the contact of two materials (water and
+    // air: 1000 to 1) it would carry one into the other, so it acts within one material only.
+    if (wall_j || prm.density_diffusion_delta <= 0.0 || p.material_id[i] != p.material_id[j]) return;
     acc.pseudo_density_rate += density_diffusion_pair(view, g, grad_w, h_ij, c_ij, rho_mean, r2_regular);
   }
 
