@@ -157,8 +157,14 @@ class Simulation {
     if (data_.config.mass_calibration != "none" && data_.has_density) calibrate_masses(file_density);
     if constexpr (requires { Method::clamps_pressure; }) {
       if (!all_ideal()) {
-        // General-EoS DISPH starts from Y_i = m_i P_i / rho_i with the mass-weighted density.
-        estimate_density_with_mass_weights();
+        // General-EoS DISPH starts from Y_i = m_i P_i / rho_i with the run file's density, else (SWIFT's
+        // files) the mass-weighted one: at a contact of two materials the mass-weighted sum mixes them (a
+        // liquid beside a 1000x lighter gas sums to about half its density, which Tait's P turns into P < 0).
+        if (data_.has_density) {
+          p.density = file_density;
+        } else {
+          estimate_density_with_mass_weights();
+        }
         for (std::size_t k = 0; k < n; ++k) {
           const double rho = p.density[k];
           const double pressure = hydro_.eos().pressure(p.material_id[k], rho, p.internal_energy[k]);

@@ -217,7 +217,8 @@ class Hydro {
       }
       if (needed == 0.0) {
         const auto for_each_candidate = [this](Index w, const auto& f) { for_each_candidate_index(w, f); };
-        walls::extrapolate_wall_states<Dim, Kernel>(p_, box_, for_each_candidate, eos_, parameters_);
+        walls::extrapolate_wall_states<Dim, Kernel>(
+            p_, box_, for_each_candidate, eos_, parameters_, requires { Method::clamps_pressure; });
         return;
       }
       if constexpr (keeps_candidates) {
@@ -761,7 +762,9 @@ class Hydro {
         pressure = floor;
         p_.pressure_clamped[k] = 1;
       }
-      if (!eos_.is_ideal_gas(material)) p_.pseudo_mass[k] = p_.mass[k] * pressure / rho;
+      // Wall particles keep their Y: their state comes from the fluid (walls.hpp), and one out of the fluid's
+      // reach would otherwise feed its own clamped pressure back into Y and rho without bound.
+      if (!eos_.is_ideal_gas(material) && !p_.is_wall(k)) p_.pseudo_mass[k] = p_.mass[k] * pressure / rho;
     }
     p_.pressure[k] = pressure;
     p_.sound_speed[k] = sound_speed;

@@ -35,14 +35,17 @@ double particle_time_step(const ParticleSet<Dim>& p, const RunConfig& config, st
   return dt;
 }
 
-/// dt = min_i dt_i (particle_time_step)
+/// dt = min_i dt_i (particle_time_step) over the fluid particles: a fixed wall particle moves nothing, and
+/// the fluid particles in its reach carry the signal velocities of their pairs with it
 template <class Kernel, int Dim>
 double time_step(const ParticleSet<Dim>& p, const RunConfig& config) {
   double dt = std::numeric_limits<double>::infinity();
   const Index n = p.size();
 #pragma omp parallel for schedule(static) reduction(min : dt)
-  for (Index i = 0; i < n; ++i)
-    dt = std::min(dt, particle_time_step<Kernel>(p, config, static_cast<std::size_t>(i)));
+  for (Index i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (!p.is_wall(k)) dt = std::min(dt, particle_time_step<Kernel>(p, config, k));
+  }
   return dt;
 }
 
@@ -52,6 +55,7 @@ std::size_t time_step_limiter(const ParticleSet<Dim>& p, const RunConfig& config
   std::size_t limiter = 0;
   double smallest = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < p.position.size(); ++k) {
+    if (p.is_wall(k)) continue;
     const double dt = particle_time_step<Kernel>(p, config, k);
     if (dt < smallest || std::isnan(dt)) {
       smallest = dt;

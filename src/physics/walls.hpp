@@ -26,10 +26,12 @@ Vec<Dim> gravity_vector(const MethodParameters& parameters) {
 ///   v~_w = 2 v_w - sum_f v_f W_wf / sum_f W_wf   (eqs. 22-23; the no-slip velocity, for the viscous term)
 /// A wall particle with no fluid in reach keeps the state of the density pass.
 /// for_each_candidate(w, f) calls f(j) for every j within reach of wall particle w (its support at least).
+/// pressure_weight: also set a non-ideal wall's Y = m P_w / rho_w (general-EoS DISPH's volume weight) where
+/// the fluid gives it a positive pressure; a wall out of the fluid's reach keeps its Y.
 template <int Dim, class Kernel, class ForEachCandidate>
 void extrapolate_wall_states(ParticleSet<Dim>& p, const Box<Dim>& box,
                              const ForEachCandidate& for_each_candidate, const EosTable& eos,
-                             const MethodParameters& parameters) {
+                             const MethodParameters& parameters, bool pressure_weight = false) {
   const Index n = p.size();
   const Vec<Dim> g = gravity_vector<Dim>(parameters);
 #pragma omp parallel for schedule(dynamic, 64)
@@ -68,6 +70,9 @@ void extrapolate_wall_states(ParticleSet<Dim>& p, const Box<Dim>& box,
     }
     p.pressure[k] = pressure;
     p.sound_speed[k] = eos.sound_speed(material, p.density[k], p.internal_energy[k]);
+    if (pressure_weight && !eos.is_ideal_gas(material) && pressure > 0.0) {
+      p.pseudo_mass[k] = p.mass[k] * pressure / p.density[k];
+    }
     p.wall_velocity[k] = parameters.no_slip_walls ? Vec<Dim>(2.0 * p.velocity[k] - velocity_sum / weight)
                                                   : Vec<Dim>(p.velocity[k]);
   }
