@@ -37,6 +37,7 @@ SOLVER_PARAMETER_TYPES: dict[str, type] = {
     "acceleration_cfl": float,
     "viscous_cfl": float,
     "mass_calibration": str,
+    "pseudo_mass_start": str,
 }
 
 # Per-particle scalar fields that must be finite and strictly positive.

@@ -128,6 +128,16 @@ class Simulation {
     }
     if (!(data_.config.cfl > 0.0)) throw InputError("parameter cfl must be > 0");
     if (!(data_.config.eta > 0.0)) throw InputError("parameter eta must be > 0");
+    if (data_.config.pseudo_mass_start != "number_density" &&
+        data_.config.pseudo_mass_start != "mass_weighted") {
+      throw InputError("parameter pseudo_mass_start: expected number_density or mass_weighted, got '" +
+                       data_.config.pseudo_mass_start + "'");
+    }
+    if (data_.config.mass_calibration != "barotropic" && data_.config.mass_calibration != "all" &&
+        data_.config.mass_calibration != "none") {
+      throw InputError("parameter mass_calibration: expected barotropic, all or none, got '" +
+                       data_.config.mass_calibration + "'");
+    }
     dt_min_ = data_.config.dt_min > 0.0 ? data_.config.dt_min
                                         : 1e-9 * (data_.config.end_time - data_.config.start_time);
     data_.particles.size_optional_fields(Method::evolves_pseudo_mass, hydro_.integrated_pseudo_density(),
@@ -149,9 +159,16 @@ class Simulation {
     }
     if constexpr (Method::evolves_pseudo_mass) {
       if (!data_.has_pseudo_mass) {
-        // Z_i = m_i / rho_i from a mass-weighted density estimate, so that y = sum Z W ~ 1 (METHOD.md 6)
         estimate_density_with_mass_weights();
-        for (std::size_t k = 0; k < n; ++k) p.pseudo_mass[k] = p.mass[k] / p.density[k];
+        if (data_.config.pseudo_mass_start == "number_density") {
+          // Z_i = 1 / n_i, n_i = sum_j W(r_ij, h_i): the number-density volume (Hu & Adams 2006, J. Comput.
+          // Phys. 213, 844, eq. 10), which does not see the masses: y = sum Z W ~ 1 on any lattice, across a
+          // mass jump included
+          for (std::size_t k = 0; k < n; ++k) p.pseudo_mass[k] = 1.0 / p.number_density[k];
+        } else {
+          // Z_i = m_i / rho_i from a mass-weighted density estimate, so that y = sum Z W ~ 1 (METHOD.md 6)
+          for (std::size_t k = 0; k < n; ++k) p.pseudo_mass[k] = p.mass[k] / p.density[k];
+        }
       }
     }
     if (data_.config.mass_calibration != "none" && data_.has_density) calibrate_masses(file_density);

@@ -46,6 +46,7 @@ struct RunConfig {
   double acceleration_cfl = 0.25;
   double viscous_cfl = 0.125;
   std::string mass_calibration = "barotropic";
+  std::string pseudo_mass_start = "number_density";
   std::vector<Material> materials{Material{}};
 };
 
@@ -94,6 +95,9 @@ void for_each_parameter(Config& c, F&& f) {
   f("mass_calibration", c.mass_calibration,
     "at the start, scale each material's masses so that the summed density of its median particle is the run "
     "file's density (summation methods): barotropic (Tait materials only), all, none");
+  f("pseudo_mass_start", c.pseudo_mass_start,
+    "SPSPH's Z where the run file has no PseudoMass: mass_weighted (Z = m / rho, rho = sum m W) or "
+    "number_density (Z = 1 / sum W, Hu & Adams 2006)");
 }
 
 }  // namespace spsph

@@ -85,6 +85,30 @@ def test_swift_layout_runs_unchanged(tmp_path: Path) -> None:
     assert 'timestep="0.050000000000000003"' in pvd or 'timestep="0.05"' in pvd
 
 
+def _pressure_scatter_at_start(tmp_path: Path, *options: str) -> float:
+    """std(P)/mean(P) of SPSPH's first frame on SWIFT's square IC (32^2, 0.01 dx seeded, no PseudoMass)."""
+    ic = tmp_path / "square.hdf5"
+    if not ic.exists():
+        square_ic(ic, n=32, layout="swift")
+    out = tmp_path / ("out" + "_".join(options))
+    result = run(str(ic), "--output", str(out), "--method", "spsph", "--end-time", "0.01", "--output-interval",
+                 "0.01", *options)
+    assert result.returncode == 0, result.stderr
+    from spsph import frames  # the pipeline's VTU reader (PYTHONPATH has pipelines/ under ctest)
+
+    pressure = frames.read_frame(frames.read_pvd(out)[0].path)["pressure"]
+    return float(np.std(pressure) / np.mean(pressure))
+
+
+def test_spsph_starts_z_from_the_number_density_on_a_swift_file(tmp_path: Path) -> None:
+    """Without PseudoMass, Z_i = 1 / sum_j W_ij (Hu & Adams 2006) gives y ~ 1 across the 4:1 mass jump, and the
+    square's pressure is as smooth as from the scene's own IC (std(P)/P 0.0057 at 32^2 and 128^2, whose
+    cause is the 0.01 dx seeding); the mass-weighted estimate Z = m / sum m W smears the jump into y and P
+    (0.075 at 32^2, 0.037 at 128^2, at t = 0): each bound sits between the two by a factor of 3 or more."""
+    assert _pressure_scatter_at_start(tmp_path) < 0.015
+    assert _pressure_scatter_at_start(tmp_path, "--pseudo-mass-start", "mass_weighted") > 0.05
+
+
 def test_peak_resident_bytes_is_the_solvers_own(tmp_path: Path) -> None:
     """run.json's peak is the solver's resident set, not the parent's that a fork copies (ru_maxrss would
     report at least the 400 MB this test holds)."""
