@@ -162,7 +162,7 @@ class Simulation {
         estimate_density_with_mass_weights();
         if (data_.config.pseudo_mass_start == "number_density") {
           // Z_i = 1 / n_i, n_i = sum_j W(r_ij, h_i): the number-density volume (Hu & Adams 2006, J. Comput.
-          // Phys. 213, 844, eq. 10), which does not see the masses: y = sum Z W ~ 1 on any lattice, across a
+          // Phys. 213, 844), which does not see the masses: y = sum Z W ~ 1 on any lattice, across a
           // mass jump included
           for (std::size_t k = 0; k < n; ++k) p.pseudo_mass[k] = 1.0 / p.number_density[k];
         } else {

@@ -20,10 +20,14 @@ import meshio
 import numpy as np
 import pytest
 
-from spsph.scene import build_particles, load_scene
+from spsph.scene import SceneError, build_particles, load_scene
 from spsph.scene.geometry import uv_sphere
 from spsph.scene.kernels import support_over_h
-from spsph.scene.loader import SCENES_DIR
+from spsph.scene.loader import SCENES_DIR, validate_scene
+
+
+def load_scene_text(text: str):
+    return validate_scene(SCENES_DIR / "dam_break.toml", text, {})
 
 QUIET = {"report": lambda message: None}
 GEOMETRY = SCENES_DIR / "geometry"
@@ -400,7 +404,16 @@ def test_wall_entries_keep_only_the_layers_next_to_the_fluid_side():
     particles = build_particles(load_scene("water_column"), **QUIET)
     bottom = particles.position[particles.region_id == particles.region_names.index("wall:bottom")]
     assert np.unique(np.round(bottom[:, 1], 9)).tolist() == [-0.0625, -0.0375, -0.0125]
-    assert particles.density[particles.region_id != 0] == pytest.approx(1000.0)
+    # The walls start at the nearest water particle's pressure, rho0 g (H - y), with the Tait density of that, as
+    # the solver's extrapolation gives them: from the top row's (y = 0.9875, beside the walls above the water) to
+    # the bottom row's (y = 0.0125).
+    walls = particles.region_id != 0
+
+    def tait(y):
+        return 1000 * (1000 * 9.81 * (1.0 - y) / (1000 * 44.29**2 / 7) + 1) ** (1 / 7)
+
+    assert particles.density[walls].min() == pytest.approx(tait(0.9875), rel=1e-9)
+    assert particles.density[walls].max() == pytest.approx(tait(0.0125), rel=1e-9)
     assert np.all(particles.velocity[particles.region_id != 0] == 0.0)
 
 
@@ -435,3 +448,84 @@ def test_injected_point_sets(tmp_path):
             assert particles.internal_energy[cloud] == pytest.approx(3.0)
         else:
             assert particles.internal_energy[cloud] == pytest.approx(4.0 / (0.4 * 2.0))
+
+
+def _closed_tank(extent: str, multiple: int = 1, spacing: float = 0.0057150) -> tuple:
+    """The dam break in a tank walled on every face, with an ideal-gas atmosphere filling it (extent, spacing
+    multiple)."""
+    text = (SCENES_DIR / "dam_break.toml").read_text().replace("[domain]", '[domain]\nwall_material = "water"')
+    text = text.replace('[[region]]\nname = "column"', '[[region]]\nname = "column"\nmaterial = "water"')
+    text += ('\n[[material]]\nname = "air"\neos = "ideal_gas"\ngamma = 1.4\n\n[atmosphere]\nmaterial = "air"\n'
+             f'density_ratio = 1e-3\npressure = 1121.0\nextent = "{extent}"\nspacing_multiple = {multiple}\n')
+    scene = load_scene_text(text).with_overrides({"resolution.spacing": spacing, "domain.boundary": "wall"})
+    lines = []
+    return scene, build_particles(scene, report=lines.append), lines
+
+
+def test_filled_atmosphere_takes_every_free_lattice_point():
+    """extent = "fill": the atmosphere and the column together hold every base-lattice point of the tank (80 x 30
+    at a/10), and the builder says how many particles the atmosphere has."""
+    _, particles, lines = _closed_tank("fill")
+    names = np.array(particles.region_names)[particles.region_id]
+    inside = ~np.char.startswith(names.astype(str), "wall:")
+    assert np.count_nonzero(inside) == 80 * 30
+    air = names == "atmosphere"
+    assert np.count_nonzero(air) == 80 * 30 - 10 * 20
+    assert any(f"atmosphere: {np.count_nonzero(air):,} particles filling the box" in line for line in lines)
+
+
+def test_coarse_atmosphere_tiles_the_tank_beyond_its_shell():
+    """spacing_multiple = 2: within the thickness of the column the base lattice, beyond it blocks of 2 x 2 base
+    points merged into one particle of 4 cell volumes at their centre. The atmosphere's volume is the tank's
+    less the column's, exactly (no gap, no overlap); every coarse particle lies beyond the thickness, and the
+    count says what it saved."""
+    scene, coarse, lines = _closed_tank("fill", 2)
+    _, fine, _ = _closed_tank("fill")
+    dx = 0.4572 / 80
+
+    def atmosphere(particles):
+        return np.array(particles.region_names)[particles.region_id] == "atmosphere"
+
+    volume = coarse.pseudo_mass[atmosphere(coarse)]
+    assert float(np.sum(volume)) == pytest.approx(0.4572 * 0.17145 - 0.05715 * 0.1143, rel=1e-9)
+    assert set(np.round(volume / dx**2, 9)) == {1.0, 4.0}
+    big = coarse.position[atmosphere(coarse) & (coarse.pseudo_mass > 2 * dx**2), :2]
+    column = coarse.position[coarse.region_id == 0, :2]
+    reach = scene.atmosphere.thickness * 1.2348 * dx
+    gap = np.sqrt(((big[:, None, :] - column[None, :, :]) ** 2).sum(-1)).min()
+    assert gap > reach
+    assert np.count_nonzero(atmosphere(coarse)) < 0.5 * np.count_nonzero(atmosphere(fine))
+    assert any("coarser lattice beyond" in line and "saved" in line for line in lines)
+
+
+def test_shell_with_a_coarse_lattice_is_an_error():
+    with pytest.raises(SceneError, match="atmosphere.spacing_multiple"):
+        load_scene("dam_break").with_overrides({"atmosphere.material": "water", "atmosphere.spacing_multiple": 2})
+
+
+def test_gas_walls_take_the_adjacent_fluids_state():
+    """Rayleigh-Taylor: the domain walls of an ideal gas (top and bottom) take the density and pressure of the
+    nearest gas particle, heavy at the top and light at the bottom, so that their u is positive (the solver
+    rejects u = 0, which the walls had before)."""
+    particles = build_particles(load_scene("rayleigh_taylor"), overrides={"resolution.particles_per_unit_length": 32},
+                                **QUIET)
+    particles.validate()
+    names = np.array(particles.region_names)[particles.region_id]
+    top, bottom = names == "wall:y_upper", names == "wall:y_lower"
+    assert particles.density[top] == pytest.approx(2.0) and particles.density[bottom] == pytest.approx(1.0)
+    pressure = 0.4 * particles.density * particles.internal_energy
+    assert np.all(pressure[top | bottom] > 1.5)
+    heavy_top = pressure[names == "heavy"].min()
+    assert pressure[top].max() == pytest.approx(heavy_top, rel=1e-9)
+
+
+def test_gas_walls_without_a_positive_pressure_are_caught(tmp_path):
+    """What the solver would reject (a gas wall particle with u <= 0) is a scene error naming the key."""
+    with pytest.raises(SceneError, match="domain.wall_pressure"):
+        load_scene("rayleigh_taylor").with_overrides({"domain.wall_pressure": 0.0})
+    body = (region("box", "upper = [1.0, 0.8]", name="gas")
+            + '\n[[wall]]\nname = "lid"\nshape = "box"\nlower = [0.0, 0.9]\nupper = [1.0, 1.0]\npressure = 0.0\n'
+            + 'density = 1.0\n')
+    scene_path = scene_file(tmp_path, 2, body, 0.05)
+    with pytest.raises(SceneError, match=r"wall\[1\].pressure"):
+        build_particles(load_scene(scene_path), **QUIET)

@@ -15,7 +15,7 @@ from .kernels import support_over_h
 from .lattice import Lattice
 from .meshes import PointSetShape
 from .model import Face, Fields, Region, Scene
-from .neighbours import periodic_images, within_distance
+from .neighbours import nearest_index, periodic_images, within_distance
 
 # Bytes per particle while filling: the Particles arrays (~104 B) plus lattice indices, positions, masks
 # and field temporaries (measured peak ~3x the arrays); used only for the printed estimate.
@@ -77,10 +77,9 @@ class _Builder:
         groups = list(fluid)
         names = [region.name for region in scene.regions]
         if scene.atmosphere is not None:
-            atmosphere = self._atmosphere(fluid)
-            groups.append(atmosphere)
+            groups += self._atmosphere(fluid)
             names.append("atmosphere")
-        wall_groups = self._walls(fluid)
+        wall_groups = self._walls(fluid, groups)
         groups += wall_groups
         names += [group.name for group in wall_groups]
         return self._assemble(groups, names)
@@ -157,7 +156,7 @@ class _Builder:
         if scene.atmosphere is not None:
             bounded = [b for b in self.bounds if b is not None]
             reach = scene.atmosphere.thickness * self.eta * self.base.local_spacing
-            if len(bounded) == len(self.bounds):
+            if len(bounded) == len(self.bounds) and scene.atmosphere.extent == "shell":
                 lower = np.min([b[0] for b in bounded], axis=0) - reach
                 upper = np.max([b[1] for b in bounded], axis=0) + reach
                 estimate += self.base.count(*self.base.window(lower, upper))
@@ -399,46 +398,101 @@ class _Builder:
 
     # -- atmosphere ------------------------------------------------------------------------------------
 
-    def _atmosphere(self, fluid: list[_Group]) -> _Group:
-        """Base-lattice points outside the fluid within thickness smoothing lengths of it (a shell, not a box)."""
+    def _atmosphere(self, fluid: list[_Group]) -> list[_Group]:
+        """The thin atmosphere: base-lattice points outside the fluid and walls within thickness smoothing lengths
+        of the fluid (extent "shell"), or every such point of the box (extent "fill"), where, with a spacing
+        multiple k > 1, each block of k^D base points that lies wholly beyond the thickness becomes one particle
+        at the block's centre (a coarse lattice that tiles the rest of the box without gaps or overlaps)."""
         scene = self.scene
         atmosphere = scene.atmosphere
         reach = atmosphere.thickness * self.eta * self.base.local_spacing
         fluid_positions = np.concatenate([g.position for g in fluid])
-        lower = fluid_positions.min(axis=0) - reach
-        upper = fluid_positions.max(axis=0) + reach
         periodic = self.domain.periodic
-        for axis in range(self.d):
-            if periodic[axis] and (lower[axis] < self.domain.lower[axis] or upper[axis] > self.domain.upper[axis]):
-                lower[axis], upper[axis] = self.domain.lower[axis], self.domain.upper[axis]
-        indices = self.base.indices(*self.base.window(lower, upper))
+        if atmosphere.extent == "fill":
+            indices = self.base.indices(np.zeros(3, dtype=np.int64), self.base.counts)
+        else:
+            lower = fluid_positions.min(axis=0) - reach
+            upper = fluid_positions.max(axis=0) + reach
+            for axis in range(self.d):
+                if periodic[axis] and (lower[axis] < self.domain.lower[axis]
+                                       or upper[axis] > self.domain.upper[axis]):
+                    lower[axis], upper[axis] = self.domain.lower[axis], self.domain.upper[axis]
+            indices = self.base.indices(*self.base.window(lower, upper))
         candidates = self.base.positions(indices)
         free = (self._owner(candidates, 0) < 0) & ~self._in_later_walls(candidates, -1)
-        candidates, indices = candidates[free], indices[free]
         reference = periodic_images(fluid_positions, reach, self.domain.lower, self.domain.size, periodic)
         near = within_distance(candidates, reference, reach, self.d)
-        shell, shell_index = candidates[near], self.base.linear_index(indices[near])
-        if len(shell) == 0:
+        keep = free & near if atmosphere.extent == "shell" else free
+        coarse = np.zeros(len(candidates), dtype=bool)
+        multiple = atmosphere.spacing_multiple
+        if multiple > 1:
+            coarse = self._coarse_blocks(indices, free & ~near, multiple)
+        fine = keep & ~coarse
+        if not np.any(fine | coarse):
             raise SceneError(scene.file, "atmosphere", "no lattice point lies outside the fluid within the "
                                                        "atmosphere's thickness (the fluid fills the box)")
         fluid_density = max(float(np.max(g.density)) for g in fluid)
         density = atmosphere.density if atmosphere.density is not None else atmosphere.density_ratio * fluid_density
         material = scene.materials[atmosphere.material_id]
-        n = len(shell)
-        energy = eos_module.internal_energy_from_pressure(material.eos, material.parameters, np.full(n, density),
-                                                          np.full(n, atmosphere.pressure))
-        if not np.all(np.isfinite(energy) & (energy >= 0.0)):
-            raise SceneError(scene.file, "atmosphere.pressure",
-                             f"material '{material.name}' cannot hold pressure {atmosphere.pressure:g} at density "
-                             f"{density:g} with an internal energy >= 0")
+
+        def state(n: int) -> np.ndarray:
+            energy = eos_module.internal_energy_from_pressure(material.eos, material.parameters, np.full(n, density),
+                                                              np.full(n, atmosphere.pressure))
+            if not np.all(np.isfinite(energy) & (energy >= 0.0)):
+                raise SceneError(scene.file, "atmosphere.pressure",
+                                 f"material '{material.name}' cannot hold pressure {atmosphere.pressure:g} at "
+                                 f"density {density:g} with an internal energy >= 0")
+            return energy
+
+        groups = []
+        n_fine = int(np.count_nonzero(fine))
+        if n_fine:
+            groups.append(_Group("atmosphere", atmosphere.material_id, candidates[fine],
+                                 np.full(n_fine, self.base.cell_volume), np.full(n_fine, density), np.zeros((n_fine, 3)),
+                                 state(n_fine), lattice=self.base, lattice_index=self.base.linear_index(indices[fine])))
+        n_coarse = 0
+        if np.any(coarse):
+            block = self._block_keys(indices[coarse], multiple)
+            _, first, inverse = np.unique(block, return_index=True, return_inverse=True)
+            n_coarse = len(first)
+            centre = np.zeros((n_coarse, 3))
+            np.add.at(centre, inverse, candidates[coarse])
+            centre /= multiple ** self.d
+            volume = np.full(n_coarse, self.base.cell_volume * multiple ** self.d)
+            groups.append(_Group("atmosphere", atmosphere.material_id, centre, volume, np.full(n_coarse, density),
+                                 np.zeros((n_coarse, 3)), state(n_coarse)))
         fluid_volume = sum(float(np.sum(g.volume)) for g in fluid)
         box_volume = float(np.prod(self.domain.size[: self.d]))
-        filled_box = max(int(round((box_volume - fluid_volume) / self.base.cell_volume)), n)
-        self.report(f"  atmosphere: {n:,} particles within {atmosphere.thickness:g} h = {reach:.4g} of the fluid, "
-                    f"density {density:g}; filling the rest of the box would take {filled_box:,} "
-                    f"({filled_box - n:,} saved, {100.0 * (filled_box - n) / filled_box:.0f}%)")
-        return _Group("atmosphere", atmosphere.material_id, shell, np.full(n, self.base.cell_volume),
-                      np.full(n, density), np.zeros((n, 3)), energy, lattice=self.base, lattice_index=shell_index)
+        filled_box = int(round((box_volume - fluid_volume) / self.base.cell_volume))
+        n = n_fine + n_coarse
+        if atmosphere.extent == "shell":
+            filled_box = max(filled_box, n)
+            self.report(f"  atmosphere: {n:,} particles within {atmosphere.thickness:g} h = {reach:.4g} of the fluid, "
+                        f"density {density:g}; filling the rest of the box would take {filled_box:,} "
+                        f"({filled_box - n:,} saved, {100.0 * (filled_box - n) / filled_box:.0f}%)")
+        elif multiple > 1:
+            self.report(f"  atmosphere: {n:,} particles filling the box, density {density:g}: {n_fine:,} on the base "
+                        f"lattice within {atmosphere.thickness:g} h = {reach:.4g} of the fluid, {n_coarse:,} on a "
+                        f"{multiple}x coarser lattice beyond; the base lattice alone would take {filled_box:,} "
+                        f"({filled_box - n:,} saved, {100.0 * (filled_box - n) / max(filled_box, 1):.0f}%)")
+        else:
+            self.report(f"  atmosphere: {n:,} particles filling the box, density {density:g}")
+        return groups
+
+    def _block_keys(self, indices: np.ndarray, multiple: int) -> np.ndarray:
+        """One integer per block of multiple^D base-lattice points (lattice indices floor-divided)."""
+        blocks = indices[:, : self.d] // multiple
+        counts = self.base.counts[: self.d] // multiple + 1
+        return np.ravel_multi_index(tuple(blocks.T), tuple(int(c) for c in counts))
+
+    def _coarse_blocks(self, indices: np.ndarray, available: np.ndarray, multiple: int) -> np.ndarray:
+        """Points (of indices) whose whole block of multiple^D base points is available (and within the box)."""
+        keys = self._block_keys(indices, multiple)
+        unique, inverse = np.unique(keys, return_inverse=True)
+        total = np.bincount(inverse, minlength=len(unique))
+        good = np.bincount(inverse, weights=available.astype(float), minlength=len(unique))
+        complete = (total == multiple ** self.d) & (good == total)
+        return complete[inverse] & available
 
     # -- walls -----------------------------------------------------------------------------------------
 
@@ -449,9 +503,11 @@ class _Builder:
             planes[axis] = self.domain.wall_layers or int(math.ceil(self.support / self.base.step[axis] - 1e-9))
         return planes
 
-    def _walls(self, fluid: list[_Group]) -> list[_Group]:
+    def _walls(self, fluid: list[_Group], filled: list[_Group]) -> list[_Group]:
         """[[wall]] entries (the layers of their shapes next to the rest of the box) and domain walls (planes
-        beyond walled faces), on the base lattice continued beyond the non-periodic faces."""
+        beyond walled faces), on the base lattice continued beyond the non-periodic faces. Walls of a gas without
+        a density or pressure of their own take them from the nearest of the filled particles (regions and
+        atmosphere); a gas needs them, having no cold state."""
         scene = self.scene
         walled_faces = [face for face in self.domain.faces if face.kind == "wall"]
         if not walled_faces and not scene.walls:
@@ -468,8 +524,21 @@ class _Builder:
                     first[face.axis] = -extension
                 else:
                     last[face.axis] = self.base.counts[face.axis] + extension
+        self._filled = filled
         groups = [self._wall_entry(index, first, last) for index in range(len(scene.walls))]
         return groups + [self._domain_wall(face, walled_faces, planes) for face in walled_faces]
+
+    def _adjacent_state(self, positions: np.ndarray, material_id: int) -> tuple[np.ndarray, np.ndarray]:
+        """(density, pressure) of the nearest filled particle to each position (the pressure through that particle's
+        own EoS), for walls of a gas (material_id) that the scene gives no state."""
+        every = np.concatenate([g.position for g in self._filled])
+        density = np.concatenate([g.density for g in self._filled])
+        pressure = np.concatenate([eos_module.pressure(self.scene.materials[g.material_id].eos,
+                                                       self.scene.materials[g.material_id].parameters, g.density,
+                                                       g.internal_energy) for g in self._filled])
+        depth = (int(self._domain_wall_planes().max()) + 1) * float(self.base.step[: self.d].max())
+        nearest = nearest_index(positions, every, self.d, depth + self.support)
+        return density[nearest], pressure[nearest]
 
     def _in_later_walls(self, positions: np.ndarray, index: int) -> np.ndarray:
         """Points that a [[wall]] after entry index (all entries: index -1) contains."""
@@ -497,9 +566,56 @@ class _Builder:
         if len(positions) == 0:
             raise SceneError(self.scene.file, wall.key, f"wall '{wall.name}' receives no particles: no lattice "
                                                         f"point inside it lies within its layers of the open box")
-        density, energy, velocity = self._state(wall.key, wall.material_id, wall.fields, positions, {}, None)
+        material = self.scene.materials[wall.material_id]
+        fields = wall.fields
+        if eos_module.requires_thermal_state(material.eos) and fields.pressure is None \
+                and fields.internal_energy is None:
+            density, pressure = self._adjacent_state(positions, wall.material_id)
+            if fields.density is not None:
+                density = self._evaluate(fields.density, positions, wall.key, "density", positive=True)
+            velocity = np.zeros((len(positions), 3))
+            if fields.velocity is not None:
+                for axis, component in enumerate(fields.velocity):
+                    velocity[:, axis] = self._evaluate(component, positions, wall.key, f"velocity[{axis + 1}]")
+            energy = self._gas_wall_energy(material, density, pressure, f"{wall.key}.pressure")
+        elif eos_module.is_barotropic(material.eos) and fields.pressure is None and fields.density is None:
+            # A liquid's walls start at the adjacent fluid's pressure (hydrostatic), as the solver's extrapolation
+            # (Adami et al. 2012) will give them, so that its first pass already sees them so.
+            density = self._tait_wall_density(material, positions, wall.material_id)
+            energy = np.zeros(len(positions))
+            velocity = np.zeros((len(positions), 3))
+            if fields.velocity is not None:
+                for axis, component in enumerate(fields.velocity):
+                    velocity[:, axis] = self._evaluate(component, positions, wall.key, f"velocity[{axis + 1}]")
+        else:
+            density, energy, velocity = self._state(wall.key, wall.material_id, fields, positions, {}, None)
+            if eos_module.requires_thermal_state(material.eos):
+                self._gas_wall_energy(material, density, eos_module.pressure(material.eos, material.parameters,
+                                                                             density, energy), f"{wall.key}.pressure")
         return _Group(f"wall:{wall.name}", wall.material_id, positions, np.full(len(positions), self.base.cell_volume),
                       density, velocity, energy)
+
+    def _tait_wall_density(self, material, positions: np.ndarray, material_id: int) -> np.ndarray:
+        """The Tait density of the nearest filled particle's pressure, rho0 where the material cannot hold that
+        pressure (beside a Tait atmosphere of a tiny density, whose own P is near -B)."""
+        _, pressure = self._adjacent_state(positions, material_id)
+        density = eos_module.tait_density(material.parameters, pressure)
+        bad = ~(np.isfinite(density) & (density > 0.0))
+        density[bad] = material.parameters["rho0"]
+        return density
+
+    def _gas_wall_energy(self, material, density: np.ndarray, pressure: np.ndarray, key: str) -> np.ndarray:
+        """u of wall particles of a gas at (density, pressure); a SceneError (key) where it would not be > 0, which
+        the solver rejects."""
+        energy = eos_module.internal_energy_from_pressure(material.eos, material.parameters, density, pressure)
+        bad = ~(np.isfinite(energy) & (energy > 0.0))
+        if np.any(bad):
+            raise SceneError(self.scene.file, key,
+                             f"{int(np.count_nonzero(bad))} wall particles of the gas '{material.name}' would have "
+                             f"internal energy <= 0 (pressure {float(np.min(pressure)):g}): a gas wall needs a "
+                             f"pressure > 0; give one here, or let the walls take the adjacent fluid's state by "
+                             f"leaving it out")
+        return energy
 
     def _domain_wall(self, face: Face, walled_faces: list[Face], planes: np.ndarray) -> _Group:
         """planes[axis] lattice planes beyond a walled face; a corner belongs to the first walled face listed."""
@@ -520,11 +636,31 @@ class _Builder:
         positions = positions[~self._in_later_walls(positions, -1)]
         material = self.scene.materials[self.domain.wall_material_id]
         n = len(positions)
-        density = self.domain.wall_density or eos_module.rest_density(material.parameters)
-        energy = eos_module.internal_energy_from_pressure(material.eos, material.parameters, np.full(n, density),
-                                                          np.zeros(n))
+        density = np.full(n, self.domain.wall_density or eos_module.rest_density(material.parameters) or 0.0)
+        if eos_module.requires_thermal_state(material.eos):
+            adjacent_density, adjacent_pressure = self._adjacent_state(positions, self.domain.wall_material_id)
+            if self.domain.wall_density is None:
+                density = adjacent_density
+            pressure = np.full(n, self.domain.wall_pressure) if self.domain.wall_pressure is not None \
+                else adjacent_pressure
+            energy = self._gas_wall_energy(material, density, pressure, "domain.wall_pressure")
+        elif eos_module.is_barotropic(material.eos) and self.domain.wall_density is None:
+            # A liquid's walls start at domain.wall_pressure, else at the adjacent fluid's (hydrostatic), as the
+            # solver's extrapolation (Adami et al. 2012) will give them; the density follows from the pressure.
+            if self.domain.wall_pressure is not None:
+                density = eos_module.tait_density(material.parameters, np.full(n, self.domain.wall_pressure))
+                if not np.all(np.isfinite(density) & (density > 0.0)):
+                    raise SceneError(self.scene.file, "domain.wall_pressure",
+                                     f"{self.domain.wall_pressure:g} is below what the Tait material "
+                                     f"'{material.name}' can hold")
+            else:
+                density = self._tait_wall_density(material, positions, self.domain.wall_material_id)
+            energy = np.zeros(n)
+        else:
+            pressure = np.full(n, self.domain.wall_pressure if self.domain.wall_pressure is not None else 0.0)
+            energy = eos_module.internal_energy_from_pressure(material.eos, material.parameters, density, pressure)
         return _Group(f"wall:{face.name}", self.domain.wall_material_id, positions,
-                      np.full(n, self.base.cell_volume), np.full(n, density), np.zeros((n, 3)), energy)
+                      np.full(n, self.base.cell_volume), density, np.zeros((n, 3)), energy)
 
     def _check_wall_overlap(self, fluid: list[_Group]) -> None:
         for wall in self.scene.walls:

@@ -37,7 +37,7 @@ SECTION_KEYS: dict[str, tuple[str, ...]] = {
          "method", "reference"),
     "scene": ("name", "description", "dimension", "start_time", "end_time", "output_interval",
               "checkpoint_interval", "length_unit"),
-    "domain": ("lower", "upper", "boundary", "wall_layers", "wall_material", "wall_density"),
+    "domain": ("lower", "upper", "boundary", "wall_layers", "wall_material", "wall_density", "wall_pressure"),
     "resolution": ("spacing", "particles_per_unit_length", "lattice", "density_jump", "reference_density",
                    "jitter", "max_particles"),
     "resolution.jitter": ("fraction", "seed"),
@@ -47,7 +47,7 @@ SECTION_KEYS: dict[str, tuple[str, ...]] = {
     "wall": ("name", "material", "shape", "layers", "density", "pressure", "internal_energy", "velocity",
              "translate", "rotate", "scale"),
     "gravity": ("acceleration",),
-    "atmosphere": ("density_ratio", "density", "pressure", "thickness", "material"),
+    "atmosphere": ("density_ratio", "density", "pressure", "thickness", "material", "extent", "spacing_multiple"),
     "method": ("name", "kernel", "eta", "neighbours", "cfl", "viscosity", "diffusion", "h_tolerance", "h_min",
                "h_max", "dt_min", "grad_h", "threads", "wall_slip", "wcsph_delta", "acceleration_cfl",
                "viscous_cfl", "mass_calibration"),
@@ -558,13 +558,19 @@ class _SceneBuilder:
         walled = any(face.kind == "wall" for face in faces)
         wall_material = self._material_id(table, "wall_material", "do the domain walls use") if walled else 0
         wall_density = table.number("wall_density", None, above=0.0, unit="density")
-        rest = eos_module.rest_density(self.materials[wall_material].parameters)
-        if walled and wall_density is None and rest is None:
+        wall_pressure = table.number("wall_pressure", None, unit="pressure")
+        material = self.materials[wall_material]
+        rest = eos_module.rest_density(material.parameters)
+        gas = eos_module.requires_thermal_state(material.eos)
+        if walled and wall_density is None and rest is None and not gas:
             raise table.error("wall_density", f"required for domain walls of material "
-                                              f"'{self.materials[wall_material].name}', which has no rest density rho0")
+                                              f"'{material.name}', which has no rest density rho0")
+        if walled and gas and wall_pressure is not None and not wall_pressure > 0.0:
+            raise table.error("wall_pressure", f"expected a pressure > 0 for the walls of the gas '{material.name}' "
+                                               f"(a gas at P <= 0 has no internal energy > 0), got {wall_pressure:g}")
         return Domain(lower=self.lower, upper=self.upper, faces=tuple(faces),
                       wall_layers=table.integer("wall_layers", None, minimum=1), wall_material_id=wall_material,
-                      wall_density=wall_density)
+                      wall_density=wall_density, wall_pressure=wall_pressure)
 
     def _region(self, table: Table, section: str) -> Region:
         shape_name = table.string("shape", choices=tuple(SHAPE_KEYS), aliases=_SHAPE_ALIASES)
@@ -772,8 +778,13 @@ class _SceneBuilder:
         if material.eos == "ideal_gas" and pressure < 0.0:
             raise table.error("pressure", f"expected a pressure >= 0 for the ideal gas '{material.name}', "
                                           f"got {pressure:g}")
+        extent = table.string("extent", "shell", ("shell", "fill"))
+        multiple = table.integer("spacing_multiple", 1, minimum=1)
+        if multiple > 1 and extent != "fill":
+            raise table.error("spacing_multiple", "a coarser atmosphere lattice needs extent = \"fill\" (the shell "
+                                                  "within thickness is always on the base lattice)")
         return Atmosphere(density_ratio=ratio, density=density, pressure=pressure, thickness=thickness,
-                          material_id=material_id)
+                          material_id=material_id, extent=extent, spacing_multiple=multiple)
 
 
 def _bounds_text(lower: np.ndarray, upper: np.ndarray, dimension: int) -> str:

@@ -84,6 +84,7 @@ class Domain:
     wall_layers: int | None
     wall_material_id: int
     wall_density: float | None
+    wall_pressure: float | None = None  # None: the atmosphere's pressure (liquids), from the adjacent fluid (gases)
 
     @property
     def size(self) -> np.ndarray:
@@ -116,6 +117,8 @@ class Atmosphere:
     pressure: float
     thickness: float  # in smoothing lengths
     material_id: int
+    extent: str = "shell"  # "shell": within thickness of the fluid; "fill": every free lattice point of the box
+    spacing_multiple: int = 1  # fill: beyond thickness, a lattice this many times coarser
 
 
 @dataclass(frozen=True)

@@ -69,3 +69,22 @@ def _mark_close(query: np.ndarray, reference: np.ndarray, order: np.ndarray, pen
             distance2 = np.sum((query[pending[owner]] - reference[candidate]) ** 2, axis=1)
             found[pending[owner[distance2 <= radius * radius]]] = True
         begin = end
+
+
+def nearest_index(query: np.ndarray, reference: np.ndarray, dimension: int, radius: float) -> np.ndarray:
+    """For each query point, the index of the nearest reference point (ties: the lowest index), searched among the
+    reference points within radius of some query point (all of them if none is): brute force over that band, in
+    blocks of query points of bounded memory (for the walls of a gas against the filled particles)."""
+    band = np.flatnonzero(within_distance(reference, query, radius, dimension))
+    if band.size == 0:
+        band = np.arange(len(reference))
+    near = reference[band, :dimension]
+    chunk = max(1, _PAIRS_PER_CHUNK // len(band))
+    result = np.empty(len(query), dtype=np.int64)
+    for begin in range(0, len(query), chunk):
+        block = query[begin:begin + chunk, :dimension]
+        distance2 = np.zeros((len(block), len(near)))
+        for axis in range(dimension):
+            distance2 += (block[:, axis, None] - near[None, :, axis]) ** 2
+        result[begin:begin + chunk] = band[np.argmin(distance2, axis=1)]
+    return result
