@@ -106,6 +106,10 @@ def add_validate_parser(subcommands: argparse._SubParsersAction) -> None:
         epilog="Without --quick: about 30-40 minutes on 2 free cores (the 128^2 squares dominate).")
     command.add_argument("--quick", action="store_true", help="a reduced set at low resolution (a smoke test)")
     command.add_argument("--output-root", type=Path, default=Path("runs"), help="folder of all runs (runs)")
+    command.add_argument("--free-surfaces", action="store_true",
+                         help="instead: the free-surface matrix (spsph.analysis.free_surfaces) into "
+                              "<output-root>/free_surfaces/, plans goal, thin and atmospheres (about 8 hours on 2 "
+                              "cores; with --quick the test suite's plan), then docs/free_surfaces.md's tables")
     command.set_defaults(handler=_validate_command)
 
 
@@ -256,4 +260,10 @@ def _stability_command(arguments: argparse.Namespace) -> int:
 
 
 def _validate_command(arguments: argparse.Namespace) -> int:
+    if arguments.free_surfaces:
+        from .analysis import free_surfaces
+
+        plans = ["test"] if arguments.quick else ["goal", "thin", "atmospheres"]
+        return free_surfaces.main([str(arguments.output_root / "free_surfaces"), *(f"--plan={p}" for p in plans),
+                                   *([] if arguments.quick else ["--docs"])])
     return validation.validate(arguments.output_root, validation.QUICK if arguments.quick else validation.FULL)
