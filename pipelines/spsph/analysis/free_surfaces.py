@@ -260,8 +260,38 @@ def run_case(case: Case, method: str, output_root: Path, plan: str, threads: int
                                         if scene.atmosphere and scene.atmosphere.spacing_multiple > 1 else "")
         if scene.atmosphere is not None else "region")
     runfile.write_run_file(folder / "run.h5", particles)
-    solver.run(folder / "run.h5", folder, (), progress=False)
-    return score(case, row, scene, particles, folder)
+    stopped = run_with_wall_limit(folder, WALL_LIMIT_S.get(plan))
+    row = score(case, row, scene, particles, folder)
+    if stopped:
+        row.update(failure="wall_time_limit",
+                   message=(f"stopped by the study after {WALL_LIMIT_S[plan]:.0f} s of wall time at t = "
+                            f"{_number(row['time']):.4g} of {_number(row['end_time']):.4g} (the time step had "
+                            f"collapsed or the run is this slow) | " + row["message"])[:240])
+    return row
+
+
+# Wall-time budget of one run per plan [s]: a run that needs more is stopped (SIGTERM: it checkpoints and writes
+# run.json) and recorded with failure wall_time_limit, its time reached and cost.
+WALL_LIMIT_S = {"goal": 5400.0, "thin": 3600.0, "atmospheres": 5400.0, "reference": 5400.0, "test": 300.0}
+
+
+def run_with_wall_limit(folder: Path, limit: float | None) -> bool:
+    """Runs the solver on folder/run.h5 into folder; True when it was stopped at the wall-time limit."""
+    import signal
+    import subprocess
+
+    (folder / "run.json").unlink(missing_ok=True)
+    (folder / "particles.pvd").unlink(missing_ok=True)
+    command = [os.fspath(solver.find_solver()), "--quiet", "--output", os.fspath(folder), os.fspath(folder / "run.h5")]
+    with open(folder / "solver.log", "w") as log:
+        process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
+        try:
+            process.wait(timeout=limit)
+            return False
+        except subprocess.TimeoutExpired:
+            process.send_signal(signal.SIGTERM)
+            process.wait()
+            return True
 
 
 def score(case: Case, row: dict, scene, particles, folder: Path) -> dict:
@@ -273,6 +303,8 @@ def score(case: Case, row: dict, scene, particles, folder: Path) -> dict:
                wall_time_s=info.get("wall_time_s", ""),
                particle_steps_per_second=info.get("particle_steps_per_second", ""),
                pressure_clamps=liquids._max_pressure_clamps(folder))
+    if row["outcome"] == "interrupted":  # only the study's wall-time limit interrupts its runs
+        row["failure"] = "wall_time_limit"
     fr = liquids._frames(folder, particles)
     if fr is None or fr.count < 2:
         return row
@@ -349,19 +381,24 @@ def read_csv(path: Path) -> list[dict]:
 
 
 def run_plan(output_root: Path, plan: str, methods: list[str] | None = None, threads: int = 1,
-             jobs: int = 2) -> list[dict]:
+             jobs: int = 2, resume: bool = False) -> list[dict]:
     """Every case of a plan with every method, `jobs` solver processes at a time; rewrites the CSV (atomically)
-    after each run, rows of other plans kept, so that a long plan leaves its finished rows behind."""
-    from concurrent.futures import ThreadPoolExecutor
+    after each run, rows of other plans kept, so that a long plan leaves its finished rows behind. resume: the
+    plan's rows already in the CSV are kept and not run again."""
+    from concurrent.futures import ThreadPoolExecutor, as_completed
 
     methods = methods or solver.list_methods()
     output_root.mkdir(parents=True, exist_ok=True)
     target = output_root / CSV_NAME
-    kept = [r for r in read_csv(target) if r["plan"] != plan] if target.is_file() else []
-    work = [(case, method) for case in PLANS[plan]() for method in methods]
+    previous = read_csv(target) if target.is_file() else []
+    kept = [r for r in previous if r["plan"] != plan or resume]
+    done = {(r["case"], r["method"]) for r in previous if r["plan"] == plan} if resume else set()
+    work = [(case, method) for case in PLANS[plan]() for method in methods if (case.name, method) not in done]
     rows: list[dict] = []
     with ThreadPoolExecutor(max_workers=jobs) as pool:
-        for row in pool.map(lambda job: run_case(job[0], job[1], output_root, plan, threads), work):
+        futures = [pool.submit(run_case, case, method, output_root, plan, threads) for case, method in work]
+        for future in as_completed(futures):
+            row = future.result()
             rows.append(row)
             write_csv(target, kept + rows)
             print(",".join(str(row[key]) for key in ("case", "method", "outcome", "failure", "value", "error",
@@ -603,12 +640,13 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--plan", choices=sorted(PLANS), action="append", help="plans to run (repeatable)")
     parser.add_argument("--methods", help="comma-separated methods (default: every registered one)")
     parser.add_argument("--jobs", type=int, default=2, help="solver processes at a time, one thread each")
+    parser.add_argument("--resume", action="store_true", help="keep a plan's rows already in the CSV, run the rest")
     parser.add_argument("--rescore", action="store_true", help="score the CSV's runs again from their folders")
     parser.add_argument("--docs", action="store_true", help="then regenerate docs/free_surfaces.md's tables and charts")
     arguments = parser.parse_args(argv)
     methods = arguments.methods.split(",") if arguments.methods else None
     for plan in arguments.plan or []:
-        run_plan(arguments.output_root, plan, methods, jobs=arguments.jobs)
+        run_plan(arguments.output_root, plan, methods, jobs=arguments.jobs, resume=arguments.resume)
     if arguments.rescore:
         rescore(arguments.output_root)
     if arguments.docs:
