@@ -45,7 +45,8 @@ io::JsonArray methods() {
     io::JsonObject traits;
     traits.add("density_by_continuity", M::traits.density_by_continuity)
         .add("clamps_pressure", M::traits.clamps_pressure)
-        .add("fixed_smoothing_length", M::traits.fixed_smoothing_length);
+        .add("fixed_smoothing_length", M::traits.fixed_smoothing_length)
+        .add("volume_weight_from_pressure", M::traits.volume_weight_from_pressure);
     return io::JsonObject()
         .add("name", std::string(M::name))
         .add("description", std::string(M::description))

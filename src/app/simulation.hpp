@@ -61,7 +61,8 @@ std::string find_instability(const ParticleSet<Dim>& p, const Box<Dim>& box, dou
   auto describe = [&](std::size_t k, const std::string& quantity, double value, const std::string& expected) {
     std::ostringstream msg;
     msg.precision(10);
-    msg << "particle " << p.particle_id[k] << ": " << quantity << " = " << value << " (" << expected << ")";
+    msg << (p.is_wall(k) ? "wall particle " : "particle ") << p.particle_id[k] << ": " << quantity << " = "
+        << value << " (" << expected << ")";
     return msg.str();
   };
   for (std::size_t k = 0; k < p.position.size(); ++k) {
@@ -74,7 +75,10 @@ std::string find_instability(const ParticleSet<Dim>& p, const Box<Dim>& box, dou
       }
     }
     if (!eos.valid_internal_energy(p.material_id[k], p.internal_energy[k])) {
-      return describe(k, "internal_energy", p.internal_energy[k], "invalid for the material's EoS");
+      return describe(k, "internal_energy", p.internal_energy[k],
+                      p.is_wall(k) ? "invalid for the material's EoS: a wall of a gas needs a pressure, e.g. "
+                                     "domain.wall_pressure or wall.pressure in the scene"
+                                   : "invalid for the material's EoS");
     }
     if (!(p.smoothing_length[k] >= h_min && p.smoothing_length[k] <= h_max)) {
       return describe(k, "smoothing_length", p.smoothing_length[k], "outside [h_min, h_max]");
@@ -129,13 +133,15 @@ class Simulation {
   void initialise() {
     auto& p = data_.particles;
     const auto n = static_cast<std::size_t>(p.size());
+    const std::vector<double> file_density = p.density;  // the run file's, before an estimate replaces it
     if (!data_.has_smoothing_length) {
       const double spacing = std::pow(data_.box.volume() / static_cast<double>(n), 1.0 / Dim);
       for (auto& h : p.smoothing_length) h = data_.config.eta * spacing;
     }
     RunStart<Method, Dim, Kernel> start(p, data_.box, data_.config, hydro_,
-                                        {data_.has_pseudo_mass, data_.has_density});
+                                        {data_.has_pseudo_mass, data_.has_density}, file_density);
     Method::start(start);
+    mass_factors_ = start.mass_factors();
     hydro_.compute_density();
     if (hydro_.parameters().time_dependent_alpha) viscosity::start_alpha(p);
     hydro_.compute_forces();
@@ -382,9 +388,19 @@ class Simulation {
                                                      : 0.0)
         .add("frames", data_.state.next_frame)
         .add("candidate_list_builds_this_run", hydro_.candidate_list_builds())
+        .add("barotropic_mass_factors", mass_factors_json())
         .add("peak_resident_bytes", io::peak_resident_bytes());
     io::write_file_atomically((std::filesystem::path(options_.output_directory) / "run.json").string(),
                               json.str(2));
+  }
+
+  /// The factor each material's masses were scaled by at the start (RunStart::calibrate_masses), by name.
+  io::JsonObject mass_factors_json() const {
+    io::JsonObject factors;
+    for (std::size_t m = 0; m < mass_factors_.size(); ++m) {
+      factors.add(data_.config.materials[m].name, mass_factors_[m]);
+    }
+    return factors;
   }
 
   void print_progress(double dt, std::chrono::steady_clock::time_point wall_start) const {
@@ -403,6 +419,7 @@ class Simulation {
   Leapfrog<Method, Dim, Kernel> integrator_;
   double dt_min_ = 0.0;
   std::int64_t first_step_ = data_.state.step;
+  std::vector<double> mass_factors_;  // per material, from RunStart::calibrate_masses (empty: not calibrated)
   std::string message_;
 };
 

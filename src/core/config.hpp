@@ -70,6 +70,22 @@ inline constexpr std::array<Choice<WallSlip>, 2> wall_slips{
      {"free_slip", WallSlip::free_slip, "no viscous term against walls"}}};
 inline constexpr auto wall_slip_names = choice_names(wall_slips);
 
+/// mass_calibration: whose masses are scaled at the start so that the summed density of the median particle
+/// of each such material is the run file's (physics/liquid_start.hpp).
+enum class MassCalibration { barotropic, all, none };
+inline constexpr std::array<Choice<MassCalibration>, 3> mass_calibrations{
+    {{"barotropic", MassCalibration::barotropic, "the barotropic (Tait) materials' masses"},
+     {"all", MassCalibration::all, "every material's masses"},
+     {"none", MassCalibration::none, "the run file's masses as they are"}}};
+inline constexpr auto mass_calibration_names = choice_names(mass_calibrations);
+
+/// pseudo_mass_start: SPSPH's Z where the run file has no PseudoMass.
+enum class PseudoMassStart { number_density, mass_weighted };
+inline constexpr std::array<Choice<PseudoMassStart>, 2> pseudo_mass_starts{
+    {{"number_density", PseudoMassStart::number_density, "Z = 1 / sum_j W_ij (Hu & Adams 2006)"},
+     {"mass_weighted", PseudoMassStart::mass_weighted, "Z = m / rho, rho = sum_j m_j W_ij"}}};
+inline constexpr auto pseudo_mass_start_names = choice_names(pseudo_mass_starts);
+
 /// Where a string parameter's valid values come from.
 enum class ChoicesFrom {
   none,     // any text
@@ -111,6 +127,10 @@ struct RunConfig {
   double gravity_z = 0.0;
   double wcsph_delta = 0.1;
   std::string wall_slip = "no_slip";
+  double acceleration_cfl = 0.25;
+  double viscous_cfl = 0.125;
+  std::string mass_calibration = "barotropic";
+  std::string pseudo_mass_start = "number_density";
   std::vector<Material> materials{Material{}};
 };
 
@@ -183,8 +203,7 @@ void for_each_parameter(Config& c, F&& f) {
     c.dt_min);
   f(P{"grad_h", "1: include the grad-h correction terms, 0: omit them", Range{0.0, false, 1.0, false}},
     c.grad_h);
-  f(P{"threads", "OpenMP threads", at_least(0.0, "0: automatic, at most one per 4096 particles")},
-    c.threads);
+  f(P{"threads", "OpenMP threads", at_least(0.0, "0: automatic, at most one per 4096 particles")}, c.threads);
   f(P{"gravity_x", "uniform gravitational acceleration, x component"}, c.gravity_x);
   f(P{"gravity_y", "uniform gravitational acceleration, y component"}, c.gravity_y);
   f(P{"gravity_z", "uniform gravitational acceleration, z component"}, c.gravity_z);
@@ -194,6 +213,21 @@ void for_each_parameter(Config& c, F&& f) {
   f(P{"wall_slip", "wall boundary particles (Adami, Hu & Adams 2012)", any, ChoicesFrom::table,
       wall_slip_names},
     c.wall_slip);
+  f(P{"acceleration_cfl", "acceleration limit: dt <= C_a sqrt(h / |a|) (Monaghan 1992)",
+      at_least(0.0, "0: off")},
+    c.acceleration_cfl);
+  f(P{"viscous_cfl",
+      "viscous limit: dt <= C_v h^2 / nu, nu = alpha h v_sig / (2 (D + 2)) of the artificial viscosity",
+      at_least(0.0, "0: off")},
+    c.viscous_cfl);
+  f(P{"mass_calibration",
+      "at the start, scale masses so that the summed density of each such material's median particle is the "
+      "run file's (summation methods)",
+      any, ChoicesFrom::table, mass_calibration_names},
+    c.mass_calibration);
+  f(P{"pseudo_mass_start", "SPSPH's Z where the run file has no PseudoMass", any, ChoicesFrom::table,
+      pseudo_mass_start_names},
+    c.pseudo_mass_start);
 }
 
 }  // namespace spsph

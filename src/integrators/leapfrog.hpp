@@ -11,8 +11,11 @@
 
 namespace spsph {
 
-/// dt_i = min(2 C gamma_K h_i / v_sig,i , C_D h_i^2 / D_i)
-/// (CFL: SWIFT's hydro time step; explicit diffusion limit: docs/method.md "The choices")
+/// dt_i = min(2 C gamma_K h_i / v_sig,i , C_D h_i^2 / D_i, C_a sqrt(h_i / |a_i|), C_v h_i^2 / nu_i)
+/// (CFL: SWIFT's hydro time step; explicit diffusion limit: docs/method.md "The choices"; acceleration:
+/// Monaghan 1992, Annu. Rev. Astron. Astrophys. 30, 543, dt <= C sqrt(h / |a|); viscous limit dt <= C_v h^2 /
+/// nu with the artificial viscosity's effective nu = alpha h v_sig / (2 (D + 2)), the continuum limit of the
+/// Monaghan 1997 term with v_sig ~ 2c, Monaghan 2005, Rep. Prog. Phys. 68, 1703)
 template <class Kernel, int Dim>
 double particle_time_step(const ParticleSet<Dim>& p, const RunConfig& config, std::size_t k) {
   const double h = p.smoothing_length[k];
@@ -20,17 +23,29 @@ double particle_time_step(const ParticleSet<Dim>& p, const RunConfig& config, st
   double dt = 2.0 * config.cfl * Kernel::template gamma<Dim>() * h / v_sig;
   if (p.diffusion_coefficient[k] > 0.0)
     dt = std::min(dt, config.diffusion_cfl * h * h / p.diffusion_coefficient[k]);
+  if (config.acceleration_cfl > 0.0) {
+    const double a = p.acceleration[k].norm();
+    if (a > 0.0) dt = std::min(dt, config.acceleration_cfl * std::sqrt(h / a));
+  }
+  if (config.viscous_cfl > 0.0) {
+    const double alpha = p.viscosity_alpha.empty() ? config.viscosity_alpha : p.viscosity_alpha[k];
+    const double nu = alpha * h * v_sig / (2.0 * (Dim + 2));
+    if (nu > 0.0) dt = std::min(dt, config.viscous_cfl * h * h / nu);
+  }
   return dt;
 }
 
-/// dt = min_i dt_i (particle_time_step)
+/// dt = min_i dt_i (particle_time_step) over the fluid particles: a fixed wall particle moves nothing, and
+/// the fluid particles in its reach carry the signal velocities of their pairs with it
 template <class Kernel, int Dim>
 double time_step(const ParticleSet<Dim>& p, const RunConfig& config) {
   double dt = std::numeric_limits<double>::infinity();
   const Index n = p.size();
 #pragma omp parallel for schedule(static) reduction(min : dt)
-  for (Index i = 0; i < n; ++i)
-    dt = std::min(dt, particle_time_step<Kernel>(p, config, static_cast<std::size_t>(i)));
+  for (Index i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (!p.is_wall(k)) dt = std::min(dt, particle_time_step<Kernel>(p, config, k));
+  }
   return dt;
 }
 
@@ -40,6 +55,7 @@ std::size_t time_step_limiter(const ParticleSet<Dim>& p, const RunConfig& config
   std::size_t limiter = 0;
   double smallest = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < p.position.size(); ++k) {
+    if (p.is_wall(k)) continue;
     const double dt = particle_time_step<Kernel>(p, config, k);
     if (dt < smallest || std::isnan(dt)) {
       smallest = dt;

@@ -22,6 +22,7 @@ struct MethodTraits {
   bool density_by_continuity = false;   // y = rho is integrated from the run file's density, never summed
   bool clamps_pressure = false;         // P is floored at Method::pressure_floor(rho, c), counted per step
   bool fixed_smoothing_length = false;  // h keeps its initial value (no iteration, no prediction)
+  bool volume_weight_from_pressure = false;  // non-ideal EoS: x = Y = m P / rho in pseudo_mass, walls' too
 };
 
 /// The per-particle fields a method integrates in time besides position, velocity and internal energy.
@@ -77,9 +78,12 @@ struct MethodBase {
   }
 
   /// Start-up of a fresh run, after h is set and before the first density pass: the fields the method
-  /// needs that the run file may lack (RunStart in core/run_start.hpp is what `run` offers). Default: none.
+  /// needs that the run file may lack (RunStart in core/run_start.hpp is what `run` offers). Default: the
+  /// masses calibrated against the method's own summed density (mass_calibration), nothing else.
   template <class RunStart>
-  static void start(RunStart& /*run*/) {}
+  static void start(RunStart& run) {
+    run.calibrate_masses(RunStart::SummedDensity::own);
+  }
 
   /// The end of the density pass for particle k, after rho_k and the EoS's P_k and c_k: returns the P_k to
   /// use and may set the method's own fields of particle k (only this step writes particle k). Default: P_k

@@ -36,7 +36,7 @@ SECTION_KEYS: dict[str, tuple[str, ...]] = {
          "method", "reference"),
     "scene": ("name", "description", "dimension", "start_time", "end_time", "output_interval",
               "checkpoint_interval", "length_unit"),
-    "domain": ("lower", "upper", "boundary", "wall_layers", "wall_material", "wall_density"),
+    "domain": ("lower", "upper", "boundary", "wall_layers", "wall_material", "wall_density", "wall_pressure"),
     "resolution": ("spacing", "particles_per_unit_length", "lattice", "density_jump", "reference_density",
                    "jitter", "max_particles"),
     "resolution.jitter": ("fraction", "seed"),
@@ -46,9 +46,10 @@ SECTION_KEYS: dict[str, tuple[str, ...]] = {
     "wall": ("name", "material", "shape", "layers", "density", "pressure", "internal_energy", "velocity",
              "translate", "rotate", "scale"),
     "gravity": ("acceleration",),
-    "atmosphere": ("density_ratio", "density", "pressure", "thickness", "material"),
+    "atmosphere": ("density_ratio", "density", "pressure", "thickness", "material", "extent", "spacing_multiple"),
     "method": ("name", "kernel", "eta", "neighbours", "cfl", "viscosity", "diffusion", "h_tolerance", "h_min",
-               "h_max", "dt_min", "grad_h", "threads", "wall_slip", "wcsph_delta"),
+               "h_max", "dt_min", "grad_h", "threads", "wall_slip", "wcsph_delta", "acceleration_cfl",
+               "viscous_cfl", "mass_calibration"),
     "method.viscosity": ("alpha", "beta", "switch"),
     "method.diffusion": ("alpha", "variant", "cfl"),
 }
@@ -526,8 +527,9 @@ class _SceneBuilder:
             parameters["eta"] = table.solver_number("eta", "eta", solver.default("eta"))
         # Scene key -> solver parameter, for the keys given.
         numbers = [(table, "cfl", "cfl"), (table, "h_tolerance", "h_tolerance"), (table, "h_min", "h_min"),
-                   (table, "h_max", "h_max"), (table, "dt_min", "dt_min"), (table, "wcsph_delta", "wcsph_delta")]
-        choices = [(table, "wall_slip", "wall_slip")]
+                   (table, "h_max", "h_max"), (table, "dt_min", "dt_min"), (table, "wcsph_delta", "wcsph_delta"),
+                   (table, "acceleration_cfl", "acceleration_cfl"), (table, "viscous_cfl", "viscous_cfl")]
+        choices = [(table, "wall_slip", "wall_slip"), (table, "mass_calibration", "mass_calibration")]
         viscosity = table.table("viscosity", SECTION_KEYS["method.viscosity"])
         if viscosity is not None:
             numbers += [(viscosity, "alpha", "viscosity_alpha"), (viscosity, "beta", "viscosity_beta")]
@@ -576,13 +578,19 @@ class _SceneBuilder:
         walled = any(face.kind == "wall" for face in faces)
         wall_material = self._material_id(table, "wall_material", "do the domain walls use") if walled else 0
         wall_density = table.number("wall_density", None, above=0.0, unit="density")
-        rest = eos_module.rest_density(self.materials[wall_material].parameters)
-        if walled and wall_density is None and rest is None:
+        wall_pressure = table.number("wall_pressure", None, unit="pressure")
+        material = self.materials[wall_material]
+        rest = eos_module.rest_density(material.parameters)
+        gas = eos_module.requires_thermal_state(material.eos)
+        if walled and wall_density is None and rest is None and not gas:
             raise table.error("wall_density", f"required for domain walls of material "
-                                              f"'{self.materials[wall_material].name}', which has no rest density rho0")
+                                              f"'{material.name}', which has no rest density rho0")
+        if walled and gas and wall_pressure is not None and not wall_pressure > 0.0:
+            raise table.error("wall_pressure", f"expected a pressure > 0 for the walls of the gas '{material.name}' "
+                                               f"(a gas at P <= 0 has no internal energy > 0), got {wall_pressure:g}")
         return Domain(lower=self.lower, upper=self.upper, faces=tuple(faces),
                       wall_layers=table.integer("wall_layers", None, minimum=1), wall_material_id=wall_material,
-                      wall_density=wall_density)
+                      wall_density=wall_density, wall_pressure=wall_pressure)
 
     def _region(self, table: Table, section: str) -> Region:
         shape_name = table.string("shape", choices=tuple(SHAPE_KEYS), aliases=_SHAPE_ALIASES)
@@ -790,8 +798,13 @@ class _SceneBuilder:
         if material.eos == "ideal_gas" and pressure < 0.0:
             raise table.error("pressure", f"expected a pressure >= 0 for the ideal gas '{material.name}', "
                                           f"got {pressure:g}")
+        extent = table.string("extent", "shell", ("shell", "fill"))
+        multiple = table.integer("spacing_multiple", 1, minimum=1)
+        if multiple > 1 and extent != "fill":
+            raise table.error("spacing_multiple", "a coarser atmosphere lattice needs extent = \"fill\" (the shell "
+                                                  "within thickness is always on the base lattice)")
         return Atmosphere(density_ratio=ratio, density=density, pressure=pressure, thickness=thickness,
-                          material_id=material_id)
+                          material_id=material_id, extent=extent, spacing_multiple=multiple)
 
 
 def _bounds_text(lower: np.ndarray, upper: np.ndarray, dimension: int) -> str:
