@@ -1,5 +1,6 @@
 """The spsph command line: `spsph run <scene>`, `spsph preview <scene>`, `spsph view <run>`, `spsph main`, and
-the studies (studies/): `spsph validate`, `spsph compare <scene>`, `spsph stability`, `spsph liquids`.
+the studies (studies/): `spsph validate`, `spsph compare <scene>`, `spsph stability`, `spsph liquids`,
+`spsph free-surfaces`.
 
 Each subcommand is one add_<name>_parser function that registers its arguments and handler; scenes are
 the TOML files of pipelines/scenes/ (or a path to one), built through runs.load_scene.
@@ -14,7 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__, main_job, runs, solver, view
-from .studies import compare, liquids, stability, validation
+from .studies import compare, free_surfaces, liquids, stability, validation
 from .scene import SceneError, shipped_scenes, write_preview
 
 
@@ -43,6 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_compare_parser(subcommands)
     add_stability_parser(subcommands)
     add_liquids_parser(subcommands)
+    add_free_surfaces_parser(subcommands)
     return parser
 
 
@@ -114,7 +116,7 @@ def add_validate_parser(subcommands: argparse._SubParsersAction) -> None:
     command.add_argument("--quick", action="store_true", help="a reduced set at low resolution (a smoke test)")
     command.add_argument("--output-root", type=Path, default=Path("runs"), help="folder of all runs (runs)")
     command.add_argument("--free-surfaces", action="store_true",
-                         help="instead: the free-surface matrix (spsph.analysis.free_surfaces) into "
+                         help="instead: the free-surface matrix (spsph free-surfaces) into "
                               "<output-root>/free_surfaces/, plans goal, thin and atmospheres (about 8 hours on 2 "
                               "cores; with --quick the test suite's plan), then docs/free_surfaces.md's tables")
     command.set_defaults(handler=_validate_command)
@@ -174,6 +176,30 @@ def add_liquids_parser(subcommands: argparse._SubParsersAction) -> None:
     command.add_argument("--studies-only", action="store_true",
                          help="only the drop's eta/alpha study and the dam break's study")
     command.set_defaults(handler=_liquids_command)
+
+
+def add_free_surfaces_parser(subcommands: argparse._SubParsersAction) -> None:
+    """`spsph free-surfaces <output folder>`: the free-surface matrix, every method, vacuum to thin atmospheres."""
+    command = subcommands.add_parser(
+        "free-surfaces", help="free surfaces through a thin atmosphere: every method, vacuum to 1e-6",
+        description="The water column at rest and the dam break in a closed tank of air, Monaghan's elliptical "
+        "drop in a periodic box of air, the gas disc in a thin atmosphere and the Rayleigh-Taylor instability, "
+        "for every method, in vacuum and at density contrasts 1e-1 to 1e-6. Runs the plans asked for into "
+        f"<output>/<plan>/<case>/<method>/, one row per run (failures included, with its cost) in "
+        f"<output>/{free_surfaces.CSV_NAME}; --rescore and --docs work from that CSV and the run folders.",
+        epilog="Plans: goal (the issue's sizes, vacuum to 1e-3), thin (1e-6 beside 1e-3 at half the goal's "
+        "resolution), atmospheres (SPSPH's dam break with shell, filled and coarse atmospheres), reference "
+        "(WCSPH's dam break at a/80), test (the test suite's). Each run has its plan's wall-time limit.")
+    command.add_argument("output", type=Path, help="the study's folder (e.g. runs/free_surfaces)")
+    command.add_argument("--plan", choices=sorted(free_surfaces.PLANS), action="append", default=[],
+                         help="a plan to run (repeatable)")
+    command.add_argument("--methods", help="comma-separated methods (default: every method the solver lists)")
+    command.add_argument("--jobs", type=int, default=2, help="solver processes at a time, one thread each (2)")
+    command.add_argument("--resume", action="store_true", help="keep a plan's rows already in the CSV, run the rest")
+    command.add_argument("--rescore", action="store_true", help="score the CSV's runs again from their folders")
+    command.add_argument("--docs", action="store_true",
+                         help="then regenerate docs/free_surfaces.md's tables and charts from the CSV")
+    command.set_defaults(handler=_free_surfaces_command)
 
 
 def _add_scene_arguments(command: argparse.ArgumentParser) -> None:
@@ -293,11 +319,15 @@ def _liquids_command(arguments: argparse.Namespace) -> int:
     return 0
 
 
+def _free_surfaces_command(arguments: argparse.Namespace) -> int:
+    return free_surfaces.study(
+        arguments.output, arguments.plan,
+        methods=compare.parse_list(arguments.methods, "--methods") if arguments.methods else None,
+        jobs=arguments.jobs, resume=arguments.resume, rescore_runs=arguments.rescore, docs=arguments.docs)
+
+
 def _validate_command(arguments: argparse.Namespace) -> int:
     if arguments.free_surfaces:
-        from .analysis import free_surfaces
-
         plans = ["test"] if arguments.quick else ["goal", "thin", "atmospheres"]
-        return free_surfaces.main([str(arguments.output_root / "free_surfaces"), *(f"--plan={p}" for p in plans),
-                                   *([] if arguments.quick else ["--docs"])])
+        return free_surfaces.study(arguments.output_root / "free_surfaces", plans, docs=not arguments.quick)
     return validation.validate(arguments.output_root, validation.QUICK if arguments.quick else validation.FULL)

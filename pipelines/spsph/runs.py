@@ -186,31 +186,37 @@ class RunRecord:
     info: dict
     wall_time_s: float
     peak_memory_mib: float
+    stopped_at_time_limit: bool = False  # execute's time_limit stopped it (SIGTERM: it checkpointed)
 
 
-def execute(run: SceneRun, solver_path: Path, progress: bool = False) -> RunRecord:
+def execute(run: SceneRun, solver_path: Path, progress: bool = False, time_limit: float | None = None
+            ) -> RunRecord:
     """Runs the solver on the run's file into its folder: with progress, its progress on the terminal; else
-    its output in <run>/solver.log (for runs side by side)."""
+    its output in <run>/solver.log (for runs side by side). time_limit: seconds of wall time after which the
+    solver is stopped (solver.run_with_time_limit); None: none."""
     start = time.perf_counter()
-    exit_code, info = solver.run(run.solver_input, run.run_dir, run.solver_arguments, progress=progress,
-                                 solver=solver_path, log_file=None if progress else run.run_dir / SOLVER_LOG_NAME)
+    exit_code, info, stopped = solver.run_with_time_limit(
+        run.solver_input, run.run_dir, run.solver_arguments, time_limit, progress=progress, solver=solver_path,
+        log_file=None if progress else run.run_dir / SOLVER_LOG_NAME)
     wall = float(info.get("wall_time_s", time.perf_counter() - start))
     peak = float(info.get("peak_resident_bytes", 0))
-    return RunRecord(exit_code, info, wall, peak / 2**20 if peak > 0 else math.nan)
+    return RunRecord(exit_code, info, wall, peak / 2**20 if peak > 0 else math.nan, stopped)
 
 
 def run_all(prepared: Sequence[SceneRun], solver_path: Path, jobs: int,
-            finished: Callable[[int, RunRecord, int], None] | None = None) -> list[RunRecord]:
-    """Runs every prepared run, at most `jobs` solver processes at a time (execute, output to solver.log), the
-    costliest first (estimated_cost), so that the last to end is a short one; finished(index, record, done) is
-    called in this thread as each ends, done counting the runs ended so far. Returns the records in the order
-    of `prepared`. Ctrl-C stops the runs not yet started; the running solvers get the signal too and
-    checkpoint."""
+            finished: Callable[[int, RunRecord, int], None] | None = None,
+            time_limit: float | None = None) -> list[RunRecord]:
+    """Runs every prepared run, at most `jobs` solver processes at a time (execute, output to solver.log, each
+    stopped after time_limit seconds of wall time where one is given), the costliest first (estimated_cost),
+    so that the last to end is a short one; finished(index, record, done) is called in this thread as each
+    ends, done counting the runs ended so far. Returns the records in the order of `prepared`. Ctrl-C stops
+    the runs not yet started; the running solvers get the signal too and checkpoint."""
     records: list[RunRecord | None] = [None] * len(prepared)
     order = sorted(range(len(prepared)), key=lambda index: estimated_cost(prepared[index].particles), reverse=True)
     pool = ThreadPoolExecutor(max_workers=max(1, jobs))
     try:
-        futures: dict[Future, int] = {pool.submit(execute, prepared[index], solver_path): index for index in order}
+        futures: dict[Future, int] = {pool.submit(execute, prepared[index], solver_path, False, time_limit): index
+                                      for index in order}
         for done, future in enumerate(as_completed(futures), start=1):
             index = futures[future]
             records[index] = future.result()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import signal
 import subprocess
 from collections.abc import Sequence
 from pathlib import Path
@@ -70,6 +71,16 @@ def run(run_file: str | os.PathLike, out_dir: str | os.PathLike, extra_args: Seq
     When the solver writes no run.json (bad input), the dict has outcome "no_run_json" and a message.
     Ctrl-C reaches the solver too (same process group): it is left to checkpoint and exit.
     """
+    exit_code, info, _ = run_with_time_limit(run_file, out_dir, extra_args, None, progress, solver, log_file)
+    return exit_code, info
+
+
+def run_with_time_limit(run_file: str | os.PathLike, out_dir: str | os.PathLike, extra_args: Sequence[str],
+                        time_limit: float | None, progress: bool = True, solver: Path | None = None,
+                        log_file: Path | None = None) -> tuple[int, dict, bool]:
+    """run, with a wall-time limit [s] (None: none): a solver still running after time_limit seconds is sent
+    SIGTERM, on which it checkpoints, writes run.json (outcome "interrupted") and exits. Returns (exit code,
+    run.json contents, whether the limit stopped it)."""
     solver = solver or find_solver()
     output = Path(out_dir)
     output.mkdir(parents=True, exist_ok=True)
@@ -78,6 +89,7 @@ def run(run_file: str | os.PathLike, out_dir: str | os.PathLike, extra_args: Seq
         run_json.unlink(missing_ok=True)
         (output / PVD_NAME).unlink(missing_ok=True)
     command = [os.fspath(solver), "--output", os.fspath(output), *extra_args, os.fspath(run_file)]
+    stopped = False
     with contextlib.ExitStack() as stack:
         if log_file is not None:
             stream = stack.enter_context(open(log_file, "w"))
@@ -86,11 +98,16 @@ def run(run_file: str | os.PathLike, out_dir: str | os.PathLike, extra_args: Seq
             stream = errors_stream = None if progress else subprocess.PIPE
         process = stack.enter_context(subprocess.Popen(command, stdout=stream, stderr=errors_stream, text=True))
         try:
-            _, errors = process.communicate()
+            try:
+                _, errors = process.communicate(timeout=time_limit)
+            except subprocess.TimeoutExpired:
+                stopped = True
+                process.send_signal(signal.SIGTERM)
+                _, errors = process.communicate()
         except KeyboardInterrupt:
             _, errors = process.communicate()
     if run_json.is_file():
-        return process.returncode, json.loads(run_json.read_text())
+        return process.returncode, json.loads(run_json.read_text()), stopped
     meaning = solver_description(solver).exit_codes.get(process.returncode, "unexpected exit code")
     if log_file is not None:
         errors = Path(log_file).read_text(errors="replace")
@@ -98,4 +115,4 @@ def run(run_file: str | os.PathLike, out_dir: str | os.PathLike, extra_args: Seq
     else:
         where = "see the solver's messages above"
     message = (errors or "").strip() or f"{where} ({meaning})"
-    return process.returncode, {"outcome": "no_run_json", "message": message}
+    return process.returncode, {"outcome": "no_run_json", "message": message}, stopped

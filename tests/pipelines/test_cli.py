@@ -15,7 +15,7 @@ import pytest
 
 from conftest import scene_particles
 from spsph import cli, frames, runfile, runs, solver
-from spsph.studies import validation
+from spsph.studies import free_surfaces, validation
 
 LAUNCHER = Path(__file__).resolve().parents[2] / "pipelines" / "bin" / "spsph"
 
@@ -233,9 +233,27 @@ def test_launcher_works_through_a_symlink(tmp_path):
     assert os.access(LAUNCHER, os.X_OK) or sys.platform == "win32"
 
 
-@pytest.mark.parametrize("study", ["compare", "stability", "liquids", "validate"])
+@pytest.mark.parametrize("study", ["compare", "stability", "liquids", "validate", "free-surfaces"])
 def test_every_study_is_a_subcommand_with_help(study, capsys):
     with pytest.raises(SystemExit) as caught:
         cli.main([study, "--help"])
     assert caught.value.code == 0
     assert f"usage: spsph {study}" in capsys.readouterr().out
+
+
+def test_free_surfaces_options_reach_the_study(tmp_path, monkeypatch):
+    """`spsph free-surfaces` hands its options to studies.free_surfaces.study, and `spsph validate
+    --free-surfaces` runs its plans there (the test suite's with --quick, without the docs)."""
+    calls = []
+    monkeypatch.setattr(free_surfaces, "study", lambda *args, **options: calls.append((args, options)) or 0)
+    assert cli.main(["free-surfaces", str(tmp_path), "--plan", "test", "--plan", "thin", "--methods", "ssph,spsph",
+                     "--jobs", "3", "--resume", "--rescore", "--docs"]) == 0
+    assert cli.main(["free-surfaces", str(tmp_path), "--docs"]) == 0
+    assert cli.main(["validate", "--free-surfaces", "--quick", "--output-root", str(tmp_path)]) == 0
+    assert calls == [
+        ((tmp_path, ["test", "thin"]), {"methods": ["ssph", "spsph"], "jobs": 3, "resume": True, "rescore_runs": True,
+                                        "docs": True}),
+        ((tmp_path, []), {"methods": None, "jobs": 2, "resume": False, "rescore_runs": False, "docs": True}),
+        ((tmp_path / "free_surfaces", ["test"]), {"docs": False})]
+    with pytest.raises(SystemExit):
+        cli.main(["free-surfaces", str(tmp_path), "--plan", "nonesuch"])

@@ -1,7 +1,7 @@
-"""Free surfaces through a thin atmosphere, small versions (spsph.analysis.free_surfaces, plan "test"): the water
+"""Free surfaces through a thin atmosphere, small versions (spsph.studies.free_surfaces, plan "test"): the water
 column at rest at H/10 for 0.3 s in vacuum and in a closed tank of air at 1e-3, and the Rayleigh-Taylor instability
-at 2 over 1 at 32 x 64 to t = 2, every method; every run is a recorded row. The full matrix is the study's (`python
--m spsph.analysis.free_surfaces`, docs/free_surfaces.md)."""
+at 2 over 1 at 32 x 64 to t = 2, every method; every run is a recorded row. The full matrix is the study's
+(`spsph free-surfaces`, docs/free_surfaces.md)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from spsph import solver
-from spsph.analysis import free_surfaces
+from spsph.studies import free_surfaces
 
 pytestmark = pytest.mark.skipif(solver.SOLVER_ENVIRONMENT not in os.environ, reason="needs the built solver")
 

@@ -2,10 +2,11 @@
 of air, Monaghan's elliptical drop in a periodic box of air, the gas disc in a thin atmosphere and the
 Rayleigh-Taylor instability, for every method, in vacuum and at density contrasts 1e-1, 1e-2, 1e-3 and 1e-6. Every
 run, failures included, is one row of free_surfaces.csv, with its cost; the charts and the tables of
-docs/free_surfaces.md are made from that CSV.
+docs/free_surfaces.md are made from that CSV. The runs go through the one executor (runs.run_all), each with
+its plan's wall-time limit.
 
-    PYTHONPATH=pipelines /usr/bin/python3 -m spsph.analysis.free_surfaces runs/free_surfaces --plan goal
-    PYTHONPATH=pipelines /usr/bin/python3 -m spsph.analysis.free_surfaces runs/free_surfaces --docs   # tables, charts
+    spsph free-surfaces runs/free_surfaces --plan goal
+    spsph free-surfaces runs/free_surfaces --docs   # tables, charts
 
 Plans: "goal" (the issue's sizes: a/40 for the column and the dam break, 40 per radius for the drop, at vacuum,
 1e-1, 1e-2 and 1e-3), "thin" (1e-6 and 1e-3 side by side at half the goal's resolution and a shorter time:
@@ -28,12 +29,11 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from .. import frames, runfile, solver
+from .. import frames, runs, solver
+from ..analysis import max_pressure_clamps
 from ..plots import save_png
 from ..scene import build_particles, load_scene
-from ..scene.loader import SCENES_DIR, validate_scene
-from ..studies import liquids
-from . import max_pressure_clamps
+from . import liquids
 
 CSV_NAME = "free_surfaces.csv"
 CSV_COLUMNS = ("plan", "case", "scene", "method", "contrast", "atmosphere", "resolution", "particles",
@@ -179,7 +179,8 @@ def disc_metric(scene, fr: liquids.Frames) -> tuple[str, float, float, int]:
 def rayleigh_taylor_amplitudes(run_dir: Path, wavelength: float = 0.5, interface: float = 0.5
                                ) -> tuple[np.ndarray, np.ndarray]:
     """(t, M) of every frame: the mode's v_y amplitude M = 2 sqrt(s^2 + c^2) / d with s, c = sum v_y V {sin, cos}(k x)
-    E, d = sum V E and E = exp(-k |y - interface|) (the KH amplitude of REFERENCES.md, for this mode)."""
+    E, d = sum V E and E = exp(-k |y - interface|) (the Kelvin-Helmholtz mode amplitude of McNally, Lyra &
+    Passy 2012, ApJS 201, 18, sec. 3.2, for this mode)."""
     k = 2.0 * math.pi / wavelength
     times, amplitudes = [], []
     for entry in frames.read_pvd(run_dir):
@@ -237,8 +238,19 @@ def _label(contrast: float | None) -> str:
     return "vacuum" if contrast is None else f"{contrast:g}"
 
 
-def run_case(case: Case, method: str, output_root: Path, plan: str, threads: int = 1) -> dict:
-    """Builds, runs and scores one case with one method; never raises for a failing run."""
+@dataclass
+class PreparedCase:
+    """One case with one method, its row started and (unless not applicable) its run file written."""
+
+    case: Case
+    plan: str
+    row: dict
+    scene: object = None
+    run: runs.SceneRun | None = None  # None: not applicable (the row is complete)
+
+
+def prepare_case(case: Case, method: str, output_root: Path, plan: str, threads: int = 1) -> PreparedCase:
+    """Builds one case with one method: its row's description and <output_root>/<plan>/<case>/<method>/run.h5."""
     row = {key: "" for key in CSV_COLUMNS}
     row.update(plan=plan, case=case.name, scene=IN_AIR[case.kind], method=method, contrast=_label(case.contrast),
                resolution=case.resolution, goal=GOALS.get(case.kind, ""), within_goal=False)
@@ -246,9 +258,8 @@ def run_case(case: Case, method: str, output_root: Path, plan: str, threads: int
     if scene is None:
         row.update(outcome="not_applicable", failure="none",
                    message="no vacuum version: a gas beside vacuum is not in equilibrium")
-        return row
+        return PreparedCase(case, plan, row)
     folder = output_root / plan / case.name / method
-    folder.mkdir(parents=True, exist_ok=True)
     scene = scene.with_overrides({"method.name": method})
     row["scene"] = scene.name
     particles = build_particles(scene, report=lambda _: None)
@@ -260,39 +271,34 @@ def run_case(case: Case, method: str, output_root: Path, plan: str, threads: int
         f"{scene.atmosphere.extent}" + (f" x{scene.atmosphere.spacing_multiple}"
                                         if scene.atmosphere and scene.atmosphere.spacing_multiple > 1 else "")
         if scene.atmosphere is not None else "region")
-    runfile.write_run_file(folder / "run.h5", particles)
-    stopped = run_with_wall_limit(folder, WALL_LIMIT_S.get(plan))
-    row = score(case, row, scene, particles, folder)
-    if stopped:
+    return PreparedCase(case, plan, row, scene, runs.prepare_run(scene, particles, folder, ["--quiet"]))
+
+
+def finish_case(prepared: PreparedCase, record: runs.RunRecord) -> dict:
+    """The prepared case's row, scored from its run's folder; a run stopped at the plan's wall-time limit says
+    so."""
+    run = prepared.run
+    row = score(prepared.case, prepared.row, prepared.scene, run.particles, run.run_dir)
+    if record.stopped_at_time_limit:
         row.update(failure="wall_time_limit",
-                   message=(f"stopped by the study after {WALL_LIMIT_S[plan]:.0f} s of wall time at t = "
+                   message=(f"stopped by the study after {WALL_LIMIT_S[prepared.plan]:.0f} s of wall time at t = "
                             f"{_number(row['time']):.4g} of {_number(row['end_time']):.4g} (the time step had "
                             f"collapsed or the run is this slow) | " + row["message"])[:240])
     return row
 
 
+def run_case(case: Case, method: str, output_root: Path, plan: str, threads: int = 1) -> dict:
+    """Builds, runs (runs.execute, with the plan's wall-time limit) and scores one case with one method; never
+    raises for a failing run."""
+    prepared = prepare_case(case, method, output_root, plan, threads)
+    if prepared.run is None:
+        return prepared.row
+    return finish_case(prepared, runs.execute(prepared.run, solver.find_solver(), time_limit=WALL_LIMIT_S.get(plan)))
+
+
 # Wall-time budget of one run per plan [s]: a run that needs more is stopped (SIGTERM: it checkpoints and writes
 # run.json) and recorded with failure wall_time_limit, its time reached and cost.
 WALL_LIMIT_S = {"goal": 5400.0, "thin": 3600.0, "atmospheres": 5400.0, "reference": 5400.0, "test": 300.0}
-
-
-def run_with_wall_limit(folder: Path, limit: float | None) -> bool:
-    """Runs the solver on folder/run.h5 into folder; True when it was stopped at the wall-time limit."""
-    import signal
-    import subprocess
-
-    (folder / "run.json").unlink(missing_ok=True)
-    (folder / "particles.pvd").unlink(missing_ok=True)
-    command = [os.fspath(solver.find_solver()), "--quiet", "--output", os.fspath(folder), os.fspath(folder / "run.h5")]
-    with open(folder / "solver.log", "w") as log:
-        process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
-        try:
-            process.wait(timeout=limit)
-            return False
-        except subprocess.TimeoutExpired:
-            process.send_signal(signal.SIGTERM)
-            process.wait()
-            return True
 
 
 def score(case: Case, row: dict, scene, particles, folder: Path) -> dict:
@@ -383,11 +389,10 @@ def read_csv(path: Path) -> list[dict]:
 
 def run_plan(output_root: Path, plan: str, methods: list[str] | None = None, threads: int = 1,
              jobs: int = 2, resume: bool = False) -> list[dict]:
-    """Every case of a plan with every method, `jobs` solver processes at a time; rewrites the CSV (atomically)
-    after each run, rows of other plans kept, so that a long plan leaves its finished rows behind. resume: the
-    plan's rows already in the CSV are kept and not run again."""
-    from concurrent.futures import ThreadPoolExecutor, as_completed
-
+    """Every case of a plan with every method, `jobs` solver processes at a time through runs.run_all (each
+    run stopped at the plan's wall-time limit); rewrites the CSV (atomically) after each run, rows of other
+    plans kept, so that a long plan leaves its finished rows behind. resume: the plan's rows already in the
+    CSV are kept and not run again."""
     methods = methods or solver.list_methods()
     output_root.mkdir(parents=True, exist_ok=True)
     target = output_root / CSV_NAME
@@ -396,14 +401,21 @@ def run_plan(output_root: Path, plan: str, methods: list[str] | None = None, thr
     done = {(r["case"], r["method"]) for r in previous if r["plan"] == plan} if resume else set()
     work = [(case, method) for case in PLANS[plan]() for method in methods if (case.name, method) not in done]
     rows: list[dict] = []
-    with ThreadPoolExecutor(max_workers=jobs) as pool:
-        futures = [pool.submit(run_case, case, method, output_root, plan, threads) for case, method in work]
-        for future in as_completed(futures):
-            row = future.result()
-            rows.append(row)
-            write_csv(target, kept + rows)
-            print(",".join(str(row[key]) for key in ("case", "method", "outcome", "failure", "value", "error",
-                                                      "wall_time_s")), flush=True)
+
+    def record(row: dict) -> None:
+        rows.append(row)
+        write_csv(target, kept + rows)
+        print(",".join(str(row[key]) for key in ("case", "method", "outcome", "failure", "value", "error",
+                                                  "wall_time_s")), flush=True)
+
+    prepared = [prepare_case(case, method, output_root, plan, threads) for case, method in work]
+    for entry in prepared:
+        if entry.run is None:
+            record(entry.row)
+    to_run = [entry for entry in prepared if entry.run is not None]
+    runs.run_all([entry.run for entry in to_run], solver.find_solver(), jobs,
+                 lambda index, result, _: record(finish_case(to_run[index], result)),
+                 time_limit=WALL_LIMIT_S.get(plan))
     return rows
 
 
@@ -633,31 +645,17 @@ def update_docs(rows: list[dict], page: Path, figures: Path) -> None:
     os.replace(temporary, page)
 
 
-def main(argv: list[str]) -> int:
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="python -m spsph.analysis.free_surfaces", description=__doc__.split("\n")[0])
-    parser.add_argument("output_root", type=Path)
-    parser.add_argument("--plan", choices=sorted(PLANS), action="append", help="plans to run (repeatable)")
-    parser.add_argument("--methods", help="comma-separated methods (default: every registered one)")
-    parser.add_argument("--jobs", type=int, default=2, help="solver processes at a time, one thread each")
-    parser.add_argument("--resume", action="store_true", help="keep a plan's rows already in the CSV, run the rest")
-    parser.add_argument("--rescore", action="store_true", help="score the CSV's runs again from their folders")
-    parser.add_argument("--docs", action="store_true", help="then regenerate docs/free_surfaces.md's tables and charts")
-    arguments = parser.parse_args(argv)
-    methods = arguments.methods.split(",") if arguments.methods else None
-    for plan in arguments.plan or []:
-        run_plan(arguments.output_root, plan, methods, jobs=arguments.jobs, resume=arguments.resume)
-    if arguments.rescore:
-        rescore(arguments.output_root)
-    if arguments.docs:
-        root = Path(__file__).resolve().parents[3]
-        update_docs(read_csv(arguments.output_root / CSV_NAME), root / "docs" / "free_surfaces.md",
-                    root / "docs" / "figures")
+def study(output_root: Path, plans: list[str] | tuple[str, ...] = (), methods: list[str] | None = None,
+          jobs: int = 2, resume: bool = False, rescore_runs: bool = False, docs: bool = False) -> int:
+    """`spsph free-surfaces`: runs each plan (run_plan), then rescores the CSV's runs from their folders
+    (rescore) and regenerates docs/free_surfaces.md's tables and charts (update_docs), where asked. Returns 0."""
+    for plan in plans:
+        run_plan(output_root, plan, methods, jobs=jobs, resume=resume)
+    if rescore_runs:
+        rescore(output_root)
+    if docs:
+        update_docs(read_csv(output_root / CSV_NAME), DOCS_PAGE, DOCS_PAGE.parent / "figures")
     return 0
 
 
-if __name__ == "__main__":
-    import sys
-
-    sys.exit(main(sys.argv[1:]))
+DOCS_PAGE = solver.REPOSITORY_ROOT / "docs" / "free_surfaces.md"
