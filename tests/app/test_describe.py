@@ -122,6 +122,8 @@ DECLARATIONS = {
     ("src/core/config.hpp", "choices of viscosity_switch"): "the choice table",
     ("src/core/config.hpp", "choices of spsph_variant"): "the choice table",
     ("src/core/config.hpp", "choices of wall_slip"): "the choice table",
+    ("src/core/config.hpp", "choices of mass_calibration"): "the choice table",
+    ("src/core/config.hpp", "choices of pseudo_mass_start"): "the choice table",
     ("src/core/errors.hpp", "exit codes"): "the exit codes' meanings",
     ("src/core/particles.hpp", "run-file datasets"): "the field table",
     ("src/core/particles.hpp", "output fields"): "the field table",

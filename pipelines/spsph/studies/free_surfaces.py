@@ -41,7 +41,6 @@ CSV_COLUMNS = ("plan", "case", "scene", "method", "contrast", "atmosphere", "res
                "particle_steps_per_second", "pressure_clamps", "wall_crossings", "metric", "value", "reference",
                "error", "goal", "within_goal")
 CONTRASTS = (None, 1e-1, 1e-2, 1e-3, 1e-6)  # None: vacuum
-METHODS_ORDER = ("ssph", "disph", "spsph", "wcsph")
 
 # Koshizuka & Oka's MPS front of the instantaneous release (liquids.KOSHIZUKA_OKA_MPS), scored from T = 0.5 (its
 # first points, where Z/a < 1.1, are where a digitized curve is least exact) to T = 3.
@@ -486,6 +485,13 @@ def _number(value: str) -> float:
         return math.nan
 
 
+def methods_order(rows: list[dict]) -> list[str]:
+    """The solver's methods in its registry's order (spsph-solver --describe), then any other method of the rows
+    (a CSV may hold one the solver no longer has): the order of the tables' columns and the charts' colours."""
+    known = list(solver.solver_description().method_names)
+    return known + [m for m in dict.fromkeys(r["method"] for r in rows) if m not in known]
+
+
 def cell(row: dict) -> str:
     """A table cell: the error (percent for relative metrics), or what stopped the run."""
     if row["outcome"] == "not_applicable":
@@ -505,7 +511,7 @@ def cell(row: dict) -> str:
 def table(rows: list[dict], plan: str) -> str:
     """Markdown: one line per case and contrast, one column per method."""
     mine = [r for r in rows if r["plan"] == plan]
-    methods = [m for m in METHODS_ORDER if any(r["method"] == m for r in mine)]
+    methods = [m for m in methods_order(mine) if any(r["method"] == m for r in mine)]
     lines = ["| case | contrast | resolution | " + " | ".join(methods) + " |",
              "|---|---|---|" + "---|" * len(methods)]
     seen = []
@@ -543,13 +549,14 @@ def plot_error_against_contrast(rows: list[dict], target: Path, plan: str = "goa
     kinds = list(dict.fromkeys(r["case"].split("/")[0] for r in mine))
     figure = Figure(figsize=(4 * len(kinds), 3.6))
     order = ["vacuum", "0.5", "0.1", "0.01", "0.001", "1e-06"]
+    methods = methods_order(mine)
     for number, kind in enumerate(kinds):
         ax = figure.add_subplot(1, len(kinds), number + 1)
-        for k, method in enumerate(METHODS_ORDER):
+        for k, method in enumerate(methods):
             points = [r for r in mine if r["case"].split("/")[0] == kind and r["method"] == method]
             xs, ys, failed = [], [], []
             for r in points:
-                x = order.index(r["contrast"]) + 0.06 * (k - 1.5)
+                x = order.index(r["contrast"]) + 0.06 * (k - 0.5 * (len(methods) - 1))
                 error = _number(r["error"])
                 if r["failure"] == "none" and math.isfinite(error):
                     xs.append(x)
@@ -582,7 +589,7 @@ def plot_error_against_cost(rows: list[dict], target: Path, plan: str = "goal") 
     markers = {"vacuum": "s", "0.5": "v", "0.1": "o", "0.01": "^", "0.001": "D", "1e-06": "*"}
     for number, kind in enumerate(kinds):
         ax = figure.add_subplot(1, len(kinds), number + 1)
-        for k, method in enumerate(METHODS_ORDER):
+        for k, method in enumerate(methods_order(mine)):
             for r in (r for r in mine if r["case"].split("/")[0] == kind and r["method"] == method):
                 ax.loglog(_number(r["wall_time_s"]), max(_number(r["error"]), 1e-5), markers.get(r["contrast"], "o"),
                           color=f"C{k}", label=f"{method} {r['contrast']}")
@@ -600,10 +607,11 @@ def plot_stability_map(rows: list[dict], target: Path) -> None:
     red the failure class."""
     mine = [r for r in rows if r["plan"] in ("goal", "thin") and r["outcome"] != "not_applicable"]
     keys = list(dict.fromkeys((r["plan"], r["case"].split("/")[0], r["contrast"]) for r in mine))
+    methods = methods_order(mine)
     figure = Figure(figsize=(7, 0.28 * len(keys) + 1.2))
     ax = figure.add_subplot()
     for y, (plan, kind, contrast) in enumerate(keys):
-        for x, method in enumerate(METHODS_ORDER):
+        for x, method in enumerate(methods):
             match = [r for r in mine if (r["plan"], r["case"].split("/")[0], r["contrast"]) == (plan, kind, contrast)
                      and r["method"] == method]
             if not match:
@@ -613,10 +621,10 @@ def plot_stability_map(rows: list[dict], target: Path) -> None:
             ax.add_patch(__import__("matplotlib.patches", fromlist=["Rectangle"]).Rectangle(
                 (x, y), 0.95, 0.9, color="#9c9" if ok else "#e99"))
             ax.text(x + 0.47, y + 0.45, "ok" if ok else r["failure"], ha="center", va="center", fontsize=6)
-    ax.set_xlim(0, len(METHODS_ORDER))
+    ax.set_xlim(0, len(methods))
     ax.set_ylim(0, len(keys))
-    ax.set_xticks([x + 0.47 for x in range(len(METHODS_ORDER))])
-    ax.set_xticklabels(METHODS_ORDER)
+    ax.set_xticks([x + 0.47 for x in range(len(methods))])
+    ax.set_xticklabels(methods)
     ax.set_yticks([y + 0.45 for y in range(len(keys))])
     ax.set_yticklabels([f"{kind} {contrast} ({plan})" for plan, kind, contrast in keys], fontsize=6)
     ax.invert_yaxis()
