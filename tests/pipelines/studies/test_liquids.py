@@ -198,13 +198,18 @@ def test_atmosphere_escaped_counts_moved_particles_and_is_blank_where_unmeasurab
 
 
 def test_blown_off_atmosphere_is_measured_before_the_run_stops(matrix):
-    # The drop in a 1e-3 atmosphere in an open box: SSPH, SPSPH and WCSPH throw a particle out of the box within
-    # 0.3-3 ms (measured); their frames every 0.05 ms let the escaped fraction be measured (0.04-0.47 so far),
-    # where frames at the scene's 0.4 ms left only the first and read 0. DISPH stops at t = 0: blank.
+    # The drop in a 1e-3 atmosphere in an open box: SSPH and SPSPH throw a particle out of the box within
+    # 0.3-3 ms (measured 0.58 and 1.6 ms); their frames every 0.05 ms let the escaped fraction be measured (0.04-0.47
+    # so far), where frames at the scene's 0.4 ms left only the first and read 0. WCSPH goes non-finite at the
+    # contact within its first 5 steps (t = 8.8e-5 s, measured): its delta-SPH diffusion now acts within one
+    # material only, and the same run with wcsph_delta = 0 fails the same way; with the diffusion across the
+    # contact it too left the box (at 2.9 ms). Its one frame after the start has nothing escaped yet: 0, not blank.
+    # DISPH stops at t = 0: blank.
     rows = {r["method"]: r for r in matrix[1] if r["case"] == "elliptical_drop_atmosphere_1e-3"}
-    for method in ("ssph", "spsph", "wcsph"):
+    for method in ("ssph", "spsph"):
         row = rows[method]
         assert row["failure"] == "left_box" and 0.0 < row["atmosphere_escaped"] <= 1.0, row
+    assert rows["wcsph"]["failure"] == "non_finite" and rows["wcsph"]["atmosphere_escaped"] == 0.0, rows["wcsph"]
     assert rows["disph"]["atmosphere_escaped"] == "", rows["disph"]
     assert all(r["atmosphere_escaped"] == "" for r in matrix[1] if r["atmosphere"] == "vacuum")
 
