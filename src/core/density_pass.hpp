@@ -122,7 +122,8 @@ class DensityPass {
       }
       if (needed == 0.0) {
         const auto for_each_candidate = [this](Index w, const auto& f) { for_each_candidate_index(w, f); };
-        walls::extrapolate_wall_states<Dim, Kernel>(p_, box_, for_each_candidate, eos_, parameters_);
+        walls::extrapolate_wall_states<Dim, Kernel>(p_, box_, for_each_candidate, eos_, parameters_,
+                                                    Method::traits.volume_weight_from_pressure);
         return;
       }
       if constexpr (keeps_candidates) {

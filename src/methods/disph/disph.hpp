@@ -14,8 +14,10 @@ struct Disph : MethodBase<Disph> {
   static constexpr std::string_view name = "disph";
   static constexpr std::string_view description =
       "density-independent SPH, pressure-energy (Saitoh & Makino 2013)";
-  /// DISPH requires P > 0: a non-positive EoS pressure is clamped to pressure_floor and counted.
-  static constexpr MethodTraits traits{.clamps_pressure = true};
+  /// DISPH requires P > 0: a non-positive EoS pressure is clamped to pressure_floor and counted. With a
+  /// non-ideal EoS its volume weight is Y = m P / rho, which wall particles take from their extrapolated
+  /// pressure (physics/walls.hpp).
+  static constexpr MethodTraits traits{.clamps_pressure = true, .volume_weight_from_pressure = true};
 
   /// Ideal gas: x_i = (gamma-1) m_i u_i, so y_i = P_i = sum_j (gamma-1) m_j u_j W(r_ij, h_i)
   /// (Saitoh & Makino 2013, ApJ 768, 44). Other EoS: x_i = Y_i = m_i P_i / rho_i from the last evaluation
@@ -35,12 +37,21 @@ struct Disph : MethodBase<Disph> {
     return 1e-8 * rho * sound_speed * sound_speed;
   }
 
-  /// General-EoS DISPH starts from Y_i = m_i max(P_i, P_floor) / rho_i with the mass-weighted density.
+  /// The masses are calibrated (mass_calibration) against the mass-weighted density, the one Y would start
+  /// from without the run file's. General-EoS DISPH then starts from Y_i = m_i max(P_i, P_floor) / rho_i with
+  /// the run file's density, else (SWIFT's files) the mass-weighted one: at a contact of two materials the
+  /// mass-weighted sum mixes them (a liquid beside a 1000x lighter gas sums to about half its density, which
+  /// Tait's P turns into P < 0).
   template <class RunStart>
   static void start(RunStart& run) {
+    run.calibrate_masses(RunStart::SummedDensity::mass_weighted);
     if (run.eos().all_ideal_gas()) return;
-    run.estimate_density_with_mass_weights();
     auto& p = run.particles();
+    if (run.has_density()) {
+      p.density = run.file_density();
+    } else {
+      run.estimate_density_with_mass_weights();
+    }
     for (std::size_t k = 0; k < p.position.size(); ++k) {
       const double rho = p.density[k];
       const double pressure = run.eos().pressure(p.material_id[k], rho, p.internal_energy[k]);
@@ -49,12 +60,14 @@ struct Disph : MethodBase<Disph> {
     }
   }
 
-  /// The clamp, then (other EoS) Y_i = m_i P_i / rho_i for the next pass's volume weight.
+  /// The clamp, then (other EoS) Y_i = m_i P_i / rho_i of a fluid particle for the next pass's volume weight.
+  /// Wall particles keep their Y: their state comes from the fluid (physics/walls.hpp), and one out of the
+  /// fluid's reach would otherwise feed its own clamped pressure back into Y and rho without bound.
   template <int Dim>
   static double density_end(ParticleSet<Dim>& p, std::size_t k, const EosTable& eos, double rho,
                             double pressure, double sound_speed) {
     pressure = MethodBase::density_end(p, k, eos, rho, pressure, sound_speed);
-    if (!eos.is_ideal_gas(p.material_id[k])) p.pseudo_mass[k] = p.mass[k] * pressure / rho;
+    if (!eos.is_ideal_gas(p.material_id[k]) && !p.is_wall(k)) p.pseudo_mass[k] = p.mass[k] * pressure / rho;
     return pressure;
   }
 };

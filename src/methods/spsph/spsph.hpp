@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <string_view>
 
+#include "core/method_parameters.hpp"
 #include "methods/method.hpp"
 #include "physics/diffusion.hpp"
 
@@ -20,16 +21,24 @@ struct Spsph : MethodBase<Spsph> {
     return {true, parameters.spsph_variant == SpsphVariant::integrated};
   }
 
-  /// Z_i = m_i / rho_i from a mass-weighted density estimate where the run file has no PseudoMass, so that
-  /// y = sum Z W ~ 1 (docs/method.md "The choices"); the integrated y starts from its summed value (seed: y =
-  /// 1 on the lattice).
+  /// Where the run file has no PseudoMass, Z from a kernel sum (pseudo_mass_start), so that y = sum Z W ~ 1:
+  /// the number-density volume Z_i = 1 / n_i, n_i = sum_j W(r_ij, h_i) (Hu & Adams 2006, J. Comput. Phys.
+  /// 213, 844), which does not see the masses, so y ~ 1 on any lattice, across a mass jump included; or Z_i =
+  /// m_i / rho_i from a mass-weighted density estimate (docs/method.md "The choices"). Then the masses are
+  /// calibrated (mass_calibration) against SPSPH's own summed density m y / Z, and the integrated y starts
+  /// from its summed value (seed: y = 1 on the lattice).
   template <class RunStart>
   static void start(RunStart& run) {
     auto& p = run.particles();
     if (!run.has_pseudo_mass()) {
+      const auto from = choice_value("pseudo_mass_start", pseudo_mass_starts, run.config().pseudo_mass_start);
       run.estimate_density_with_mass_weights();
-      for (std::size_t k = 0; k < p.position.size(); ++k) p.pseudo_mass[k] = p.mass[k] / p.density[k];
+      for (std::size_t k = 0; k < p.position.size(); ++k) {
+        p.pseudo_mass[k] =
+            from == PseudoMassStart::number_density ? 1.0 / p.number_density[k] : p.mass[k] / p.density[k];
+      }
     }
+    run.calibrate_masses(RunStart::SummedDensity::own);
     if (integrated_fields(run.parameters()).pseudo_density) {
       RunConfig summed = run.config();
       summed.spsph_variant = "summed";
