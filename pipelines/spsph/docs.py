@@ -21,7 +21,9 @@ CSV (relative to the page's folder) and how to lay it out; everything up to the 
 
 `spsph docs --collect RUNS` first copies the studies' outputs from a runs folder into docs/ (COLLECTED
 lists which file comes from where), then regenerates every table; `--check` regenerates nothing and fails
-if a page is not what its CSVs give (a test runs it).
+if a page is not what its CSVs give (a test runs it). A page can instead leave its tables to its study
+(`<!-- table:NAME -->` ... `<!-- end -->`, rendered by the study's render_tables from its CSV under
+docs/data/): docs/free_surfaces.md, from data/free_surfaces.csv.
 """
 
 from __future__ import annotations
@@ -210,7 +212,26 @@ def regenerate_text(text: str, folder: Path = DOCS_DIR, page: str = "page",
             return match.group(0)
         return match.group(1) + table + match.group(5)
 
-    return _BLOCK.sub(replace, text)
+    text = _BLOCK.sub(replace, text)
+    if page in _study_pages():
+        source, render = _study_pages()[page]
+        path = folder / source
+        if not path.is_file():
+            error = MissingDataError(f"{page}: {path} does not exist (run the study the page names, with --docs)")
+            if missing is None:
+                raise error
+            missing.append(str(error))
+            return text
+        with open(path, newline="") as stream:
+            text = render(text, list(csv.DictReader(stream)))
+    return text
+
+
+def _study_pages() -> dict:
+    """Pages whose tables their study renders (its own cell formats): page name -> (CSV under docs/, renderer)."""
+    from .studies import free_surfaces
+
+    return {"free_surfaces.md": ("data/" + free_surfaces.CSV_NAME, free_surfaces.render_tables)}
 
 
 def pages(docs_dir: Path = DOCS_DIR) -> list[Path]:

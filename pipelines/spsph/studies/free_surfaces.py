@@ -632,22 +632,27 @@ def plot_stability_map(rows: list[dict], target: Path) -> None:
     save_png(figure, target)
 
 
-def update_docs(rows: list[dict], page: Path, figures: Path) -> None:
-    """Regenerates the charts under figures/ and the tables of page between its <!-- table:NAME --> and
-    <!-- end --> markers (NAME: a plan's table, or cost:<plan>)."""
-    figures.mkdir(parents=True, exist_ok=True)
-    plot_error_against_contrast(rows, figures / "free_surfaces_error_vs_contrast.png", "goal")
-    plot_error_against_contrast(rows, figures / "free_surfaces_thin_error_vs_contrast.png", "thin")
-    plot_error_against_cost(rows, figures / "free_surfaces_error_vs_cost.png", "goal")
-    plot_stability_map(rows, figures / "free_surfaces_stability_map.png")
-    text = page.read_text()
-
+def render_tables(text: str, rows: list[dict]) -> str:
+    """The page's text with the tables between its <!-- table:NAME --> and <!-- end --> markers (NAME: a plan's
+    table, or cost:<plan>) made from rows; `spsph docs` calls it with docs/data/free_surfaces.csv."""
     def replace(match: re.Match) -> str:
         name = match.group(1)
         body = cost_table(rows, name.split(":", 1)[1]) if name.startswith("cost:") else table(rows, name)
         return f"<!-- table:{name} -->\n{body}\n<!-- end -->"
 
-    text = re.sub(r"<!-- table:([\w:]+) -->.*?<!-- end -->", replace, text, flags=re.S)
+    return re.sub(r"<!-- table:([\w:]+) -->.*?<!-- end -->", replace, text, flags=re.S)
+
+
+def update_docs(rows: list[dict], page: Path, figures: Path) -> None:
+    """Copies rows to docs/data/free_surfaces.csv (beside page), regenerates the charts under figures/ and the
+    page's tables (render_tables)."""
+    figures.mkdir(parents=True, exist_ok=True)
+    write_csv(page.parent / "data" / CSV_NAME, rows)
+    plot_error_against_contrast(rows, figures / "free_surfaces_error_vs_contrast.png", "goal")
+    plot_error_against_contrast(rows, figures / "free_surfaces_thin_error_vs_contrast.png", "thin")
+    plot_error_against_cost(rows, figures / "free_surfaces_error_vs_cost.png", "goal")
+    plot_stability_map(rows, figures / "free_surfaces_stability_map.png")
+    text = render_tables(page.read_text(), rows)
     temporary = page.with_name(page.name + ".tmp")
     temporary.write_text(text)
     os.replace(temporary, page)
