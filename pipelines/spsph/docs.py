@@ -23,7 +23,9 @@ CSV (relative to the page's folder) and how to lay it out; everything up to the 
 lists which file comes from where), then regenerates every table; `--check` regenerates nothing and fails
 if a page is not what its CSVs give (a test runs it). A page can instead leave its tables to its study
 (`<!-- table:NAME -->` ... `<!-- end -->`, rendered by the study's render_tables from its CSV under
-docs/data/): docs/free_surfaces.md, from data/free_surfaces.csv.
+docs/data/): docs/free_surfaces.md, from data/free_surfaces.csv. A `<!-- describe parameters -->` (or `exit_codes`) ...
+`<!-- end describe -->` block is the solver's own description (`spsph-solver --describe`), so that no page
+keeps a copy of the parameter table.
 """
 
 from __future__ import annotations
@@ -213,6 +215,8 @@ def regenerate_text(text: str, folder: Path = DOCS_DIR, page: str = "page",
         return match.group(1) + table + match.group(5)
 
     text = _BLOCK.sub(replace, text)
+    text = _DESCRIBED.sub(lambda match: match.group(1) + render_described(match.group("what")) + match.group(3),
+                          text)
     if page in _study_pages():
         source, render = _study_pages()[page]
         path = folder / source
@@ -225,6 +229,33 @@ def regenerate_text(text: str, folder: Path = DOCS_DIR, page: str = "page",
         with open(path, newline="") as stream:
             text = render(text, list(csv.DictReader(stream)))
     return text
+
+
+_DESCRIBED = re.compile(r"(<!-- describe (?P<what>\w+) -->\n).*?(<!-- end describe -->)", re.S)
+
+
+def render_described(what: str) -> str:
+    """A table of the solver's own description (`spsph-solver --describe`, as the checked-in snapshot that a
+    test keeps equal to the built solver's): `parameters` or `exit_codes`."""
+    from . import description
+
+    raw = description.describe(None).raw
+    if what == "parameters":
+        lines = ["| parameter | default | accepts | meaning |", "|---|---|---|---|"]
+        for parameter in raw["parameters"]:
+            choices = parameter.get("choices", [])
+            accepts = ", ".join(c["name"] for c in choices) if choices else parameter.get("range", {}).get(
+                "text", parameter["type"])
+            meanings = "; ".join(f"{c['name']}: {c['meaning']}" for c in choices if c["meaning"])
+            meaning = parameter["help"] + (f" ({meanings})" if meanings and parameter["name"] != "method" else "")
+            cells = [f"`--{parameter['name'].replace('_', '-')}`", str(parameter["default"]), accepts, meaning]
+            lines.append("| " + " | ".join(cell.replace("|", "\\|") for cell in cells) + " |")
+        return "\n".join(lines) + "\n"
+    if what == "exit_codes":
+        lines = ["| code | outcome | meaning |", "|---|---|---|"]
+        lines += [f"| {entry['code']} | {entry['outcome']} | {entry['meaning']} |" for entry in raw["exit_codes"]]
+        return "\n".join(lines) + "\n"
+    raise DocsError(f"<!-- describe {what} -->: expected 'parameters' or 'exit_codes'")
 
 
 def _study_pages() -> dict:

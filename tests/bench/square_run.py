@@ -71,8 +71,7 @@ def main() -> int:
                 walls.append(info["wall_time_s"])
                 rates.append(info["particle_steps_per_second"])
                 steps = info["steps"]
-                rows = square.metrics_table(out)
-                metrics = rows[-1]
+                metrics = square.metrics_table(out)[-1]
             print(f"{method:8} {statistics.median(walls):10.1f} {steps:7d} {statistics.median(rates):18.3e} "
                   f"{metrics['pressure_scatter']:9.4f} {100 * metrics['fraction_inside']:6.2f}% "
                   f"{metrics['corner_fill']:7.2f}  " + " ".join(f"{w:.1f}" for w in walls), flush=True)

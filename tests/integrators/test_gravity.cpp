@@ -6,18 +6,11 @@
 #include "core/hydro.hpp"
 #include "integrators/leapfrog.hpp"
 #include "support/lattice.hpp"
+#include "support/materials.hpp"
 #include "support/typed.hpp"
 
 namespace spsph {
 namespace {
-
-Material water() {
-  Material m;
-  m.name = "water";
-  m.eos = "tait";
-  m.parameters = {{"rho0", 1000.0}, {"c0", 10.0}, {"gamma", 7.0}};
-  return m;
-}
 
 TEST(Gravity, LoneParticleFallsByHalfGTSquared) {
   // One WCSPH particle (constant h, so it needs no neighbours) at rest density: P = 0 and no pair, so
@@ -32,7 +25,7 @@ TEST(Gravity, LoneParticleFallsByHalfGTSquared) {
   Box<2> box;
   box.size = Vec<2>(10.0, 10.0);
   RunConfig config;
-  config.materials = {water()};
+  config.materials = {testing_support::tait_material("water", 1000.0, 10.0)};
   config.gravity_x = 0.5;
   config.gravity_y = -9.81;
   Hydro<Wcsph, 2, WendlandC2> hydro(p, box, config);

@@ -40,7 +40,7 @@ endforeach()
 # Every shipped liquid scene (and a 3D liquid ball) run at a tiny size by `spsph run`, which writes its states; the
 # free_surfaces view must draw the liquid's particles and surface (pixels counted).
 foreach(scene elliptical_drop water_column dam_break droplet_in_thin_atmosphere gas_disc_in_thin_atmosphere
-              liquid_ball_3d)
+              liquid_ball_3d water_column_in_air dam_break_in_air elliptical_drop_in_air)
   spsph_add_paraview_test(paraview.liquid.${scene} test_liquid_scenes.py --liquid-scene ${scene})
 endforeach()
 # Runs of one gas (a 2D and a 3D blast, the 1D shock tube) run tiny by `spsph run`: the particles and profiles views

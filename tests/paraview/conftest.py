@@ -45,6 +45,13 @@ LIQUID_SCENES = {
     "gas_disc_in_thin_atmosphere": ("gas_disc_in_thin_atmosphere", "spsph",
                                     ["--n", "16", "--end-time", "0.01", "--output-interval", "0.005"]),
     "liquid_ball_3d": (str(Path(__file__).resolve().parent / "liquid_ball_3d.toml"), "wcsph", []),
+    # The liquids in a tank or box full of air (the free-surface study's scenes), at H/10, a/10, 10 per radius.
+    "water_column_in_air": ("water_column_in_air", "spsph", ["--set", "resolution.spacing=0.1", "--end-time", "0.02",
+                                                             "--output-interval", "0.01"]),
+    "dam_break_in_air": ("dam_break_in_air", "spsph", ["--set", "resolution.spacing=0.0057150", "--end-time", "0.02",
+                                                       "--output-interval", "0.01"]),
+    "elliptical_drop_in_air": ("elliptical_drop_in_air", "spsph", ["--set", "resolution.spacing=0.1", "--end-time",
+                                                                   "0.001", "--output-interval", "0.0005"]),
 }
 # Runs of one gas, which get the particles view (2D, 3D) or the profiles view (1D), tiny and short: about 2 s of
 # solver each on one thread (OpenMP on both of a loaded machine's cores took sod_1d from 0.03 s to 14 s).

@@ -31,6 +31,9 @@ EXPECTED = {  # scene -> (layouts, material names the free_surfaces view hides)
     "droplet_in_thin_atmosphere": (["diagnostics", "free_surfaces", "interfaces"], {"air"}),  # [atmosphere]
     "gas_disc_in_thin_atmosphere": (["diagnostics", "free_surfaces", "interfaces"], {"atmosphere"}),  # its region
     "liquid_ball_3d": (["diagnostics", "free_surfaces"], set()),  # 3D, in vacuum
+    "water_column_in_air": (["diagnostics", "free_surfaces", "interfaces"], {"air"}),  # walls and [atmosphere]
+    "dam_break_in_air": (["diagnostics", "free_surfaces", "interfaces"], {"air"}),
+    "elliptical_drop_in_air": (["diagnostics", "free_surfaces", "interfaces"], {"air"}),  # periodic, [atmosphere]
 }
 # 2D: the particles are discs of radius GaussianRadius under a parallel camera, so N discs cover at most
 # N pi r^2 / (pixel size)^2 pixels. Measured 0.81-1.11 of it: less where the glyph arrows and the surface line are

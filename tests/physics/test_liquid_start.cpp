@@ -9,25 +9,10 @@
 #include "methods/ssph/ssph.hpp"
 #include "physics/liquid_start.hpp"
 #include "support/lattice.hpp"
+#include "support/materials.hpp"
 
 namespace spsph {
 namespace {
-
-Material tait_water() {
-  Material m;
-  m.name = "water";
-  m.eos = "tait";
-  m.parameters = {{"rho0", 1000.0}, {"c0", 15.0}, {"gamma", 7.0}};
-  return m;
-}
-
-Material ideal_air() {
-  Material m;
-  m.name = "air";
-  m.eos = "ideal_gas";
-  m.parameters = {{"gamma", 1.4}};
-  return m;
-}
 
 TEST(LiquidStart, FactorsAreTheMedianRatioOfTheFluidParticlesOfEachCalibratedMaterial) {
   ParticleSet<2> p;
@@ -41,7 +26,8 @@ TEST(LiquidStart, FactorsAreTheMedianRatioOfTheFluidParticlesOfEachCalibratedMat
     p.mass[k] = 1.0;
   }
   p.particle_kind[3] = wall_particle;
-  const EosTable eos({tait_water(), ideal_air()});
+  const EosTable eos({testing_support::tait_material("water", 1000.0, 15.0),
+                      testing_support::ideal_gas_material("air", 1.4)});
   // The upper median of {0.5, 0.8, 0.9}: 0.8; the gas is left as it is unless every material is calibrated.
   const auto barotropic = liquid_start::mass_factors(p, target, summed, eos, false);
   EXPECT_EQ(barotropic, (std::vector<double>{0.8, 1.0}));
@@ -61,7 +47,7 @@ double summed_over_file_density(bool calibrate) {
   auto p = testing_support::lattice<2>(24, 1000.0, 0.0);
   const std::vector<double> file_density(p.mass.size(), 1000.0);
   RunConfig config;
-  config.materials = {tait_water()};
+  config.materials = {testing_support::tait_material("water", 1000.0, 15.0)};
   const auto box = testing_support::periodic_unit_box<2>();
   Hydro<Method, 2, WendlandC2> hydro(p, box, config);
   hydro.compute_density();

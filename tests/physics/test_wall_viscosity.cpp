@@ -11,17 +11,10 @@
 #include "methods/disph/disph.hpp"
 #include "methods/spsph/spsph.hpp"
 #include "methods/ssph/ssph.hpp"
+#include "support/materials.hpp"
 
 namespace spsph {
 namespace {
-
-Material gas() {
-  Material m;
-  m.name = "gas";
-  m.eos = "ideal_gas";
-  m.parameters = {{"gamma", 1.4}};
-  return m;
-}
 
 /// A gas layer (rows 0..5) sliding at v_x = 1 over three wall rows at rest, periodic in x; P = 1 everywhere.
 struct Slide {
@@ -56,7 +49,7 @@ struct Slide {
 template <class Method>
 double bottom_row_drag(const std::string& slip, Slide& s) {
   RunConfig config;
-  config.materials = {gas()};
+  config.materials = {testing_support::ideal_gas_material("gas", 1.4)};
   config.wall_slip = slip;
   config.viscosity_switch = "none";
   s.p.size_optional_fields(Method::integrated_fields(method_parameters(config)).pseudo_mass, false, false);
@@ -89,7 +82,7 @@ void check_slip() {
   // The gas walls took their energy from the extrapolated pressure, P(rho_w, u_w) = P_w, near the gas's 1 (no
   // gravity): within 0.5 % for SSPH and SPSPH (the M4 kernel sum is 1.0019 of the lattice density), within
   // 0.5 for DISPH, whose first pass still weighs the walls' starting energy (pressure 2) into the gas's P.
-  const EosTable eos({gas()});
+  const EosTable eos({testing_support::ideal_gas_material("gas", 1.4)});
   for (std::size_t k = 0; k < no_slip.p.position.size(); ++k) {
     if (!no_slip.p.is_wall(k) || no_slip.p.position[k][1] < -2.0 * no_slip.dx) continue;  // the rows in reach
     EXPECT_NEAR(eos.pressure(0, no_slip.p.density[k], no_slip.p.internal_energy[k]), no_slip.p.pressure[k],

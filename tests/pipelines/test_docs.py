@@ -87,3 +87,16 @@ def test_collect_copies_what_the_studies_wrote(tmp_path):
     assert copied == [tmp_path / "docs" / "data" / "square_table.csv"]
     assert (tmp_path / "docs" / "data" / "square_table.csv").read_text() == "a\n1\n"
     assert str(runs / "validation" / "alpha_sweep.csv") in missing
+
+
+def test_the_parameter_table_is_the_solvers_description():
+    # docs/solver.md keeps no copy of the parameters: every one the solver declares is a row, with its default
+    # and its accepted range or choices, and a pipe inside a formula is escaped so the row keeps its 4 cells.
+    from spsph import description
+
+    table = docs.render_described("parameters")
+    rows = {line.split(" | ")[0].strip("| `") for line in table.splitlines()[2:]}
+    assert rows == {"--" + name.replace("_", "-") for name in description.describe(None).parameters}
+    assert all(line.replace("\\|", "").count("|") == 5 for line in table.splitlines()), table
+    with pytest.raises(docs.DocsError, match="expected 'parameters' or 'exit_codes'"):
+        docs.render_described("kernels")

@@ -508,9 +508,17 @@ def cell(row: dict) -> str:
     return f"{100.0 * error:.1f} %{crossed}"
 
 
-def table(rows: list[dict], plan: str) -> str:
-    """Markdown: one line per case and contrast, one column per method."""
+def in_plan_order(rows: list[dict], plan: str) -> list[dict]:
+    """The plan's rows in the order of its cases (rows finish in any order), then by method."""
+    order = {case.name: index for index, case in enumerate(PLANS[plan]())}
+    methods = {name: index for index, name in enumerate(methods_order(rows))}
     mine = [r for r in rows if r["plan"] == plan]
+    return sorted(mine, key=lambda r: (order.get(r["case"], len(order)), methods.get(r["method"], len(methods))))
+
+
+def table(rows: list[dict], plan: str) -> str:
+    """Markdown: one line per case and contrast, one column per method ("not run": no row for it)."""
+    mine = in_plan_order(rows, plan)
     methods = [m for m in methods_order(mine) if any(r["method"] == m for r in mine)]
     lines = ["| case | contrast | resolution | " + " | ".join(methods) + " |",
              "|---|---|---|" + "---|" * len(methods)]
@@ -524,7 +532,7 @@ def table(rows: list[dict], plan: str) -> str:
         for method in methods:
             match = [r for r in mine if r["case"].split("/")[0] == kind and r["contrast"] == contrast
                      and r["method"] == method]
-            cells.append(cell(match[0]) if match else "")
+            cells.append(cell(match[0]) if match else "not run")
         lines.append(f"| {kind} | {contrast} | {resolution} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -533,8 +541,8 @@ def cost_table(rows: list[dict], plan: str) -> str:
     """Markdown: particles, steps and wall time of each run of a plan (one thread each)."""
     lines = ["| case | contrast | method | particles (atmosphere) | steps | wall time [s] | outcome |",
              "|---|---|---|---|---|---|---|"]
-    for r in rows:
-        if r["plan"] != plan or r["outcome"] == "not_applicable":
+    for r in in_plan_order(rows, plan):
+        if r["outcome"] == "not_applicable":
             continue
         lines.append(f"| {r['case'].split('/')[0]} | {r['contrast']} | {r['method']} | {r['particles']} "
                      f"({r['atmosphere_particles']}) | {r['steps']} | {_number(r['wall_time_s']):.0f} | "
@@ -563,6 +571,7 @@ def plot_error_against_contrast(rows: list[dict], target: Path, plan: str = "goa
                     ys.append(max(error, 1e-5))
                 else:
                     failed.append(x)
+            xs, ys = zip(*sorted(zip(xs, ys))) if xs else ((), ())  # rows finish in any order
             line, = ax.semilogy(xs, ys, "o-", label=method)
             if failed:
                 ax.plot(failed, [1.0] * len(failed), "x", color=line.get_color(), markersize=9)
