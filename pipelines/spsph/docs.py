@@ -59,6 +59,10 @@ COLLECTED: dict[str, str] = {
     "figures/compare_sod_error_vs_cost.png": "compare/sod_1d/error_vs_cost.png",
     "figures/compare_sod_convergence.png": "compare/sod_1d/convergence.png",
     "data/compare_kelvin_helmholtz.csv": "compare/kelvin_helmholtz/compare.csv",
+    "data/elliptical_drop_eta.csv": "liquids/elliptical_drop_eta.csv",
+    "figures/elliptical_drop_eta.png": "liquids/elliptical_drop_eta.png",
+    "data/dam_break_study.csv": "liquids/dam_break_study.csv",
+    "figures/dam_break_front.png": "liquids/dam_break_front.png",
 }
 
 _BLOCK = re.compile(r"(<!-- table (?P<source>\S+)\n(?P<spec>.*?)-->\n)(?P<body>.*?)(<!-- end table -->)", re.S)
