@@ -11,7 +11,7 @@ from __future__ import annotations
 from paraview import simple
 
 from .run_info import SUPPORT_OVER_H, RunInfo
-from .sampling import NOT_INTERPOLATED, volume_arrays
+from .sampling import NOT_INTERPOLATED, iso_line, volume_arrays
 
 # One sample per particle spacing: the interpolated field is smoothed over the kernel's support H (2-4 spacings),
 # so marching cubes on this lattice follows its iso-surfaces; vtkSPHInterpolator costs about 40 us per sample
@@ -64,10 +64,7 @@ def sph_volume(name: str, particles, run: RunInfo, bounds: tuple[float, ...], ar
 
 def iso_surface(name: str, volume, array: str, value: float):
     """The surface `array` = value of an interpolated volume."""
-    contour = simple.Contour(registrationName=name, Input=volume)
-    contour.ContourBy = ["POINTS", array]
-    contour.Isosurfaces = [value]
-    contour.ComputeScalars = 0
+    contour = iso_line(name, volume, array, value)  # the same contour filter, lit: with normals
     contour.ComputeNormals = 1
     return contour
 

@@ -221,8 +221,9 @@ def regenerate_text(text: str, folder: Path = DOCS_DIR, page: str = "page",
     text = _BLOCK.sub(replace, text)
     text = _DESCRIBED.sub(lambda match: match.group(1) + render_described(match.group("what")) + match.group(3),
                           text)
-    if page in _study_pages():
-        source, render = _study_pages()[page]
+    study = _study_pages().get(page)
+    if study is not None:
+        source, render = study
         path = folder / source
         if not path.is_file():
             error = MissingDataError(f"{page}: {path} does not exist (run the study the page names, with --docs)")

@@ -30,7 +30,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .. import frames, runs, solver
-from ..analysis import max_pressure_clamps
+from ..analysis import max_pressure_clamps, write_rows_csv
 from ..plots import save_png
 from ..scene import build_particles, load_scene
 from . import liquids
@@ -367,18 +367,8 @@ def rescore(output_root: Path) -> list[dict]:
                                            "particles", "atmosphere_particles", "goal")}
         fresh.update({key: "" for key in CSV_COLUMNS if key not in fresh}, within_goal=False)
         result.append(score(case, fresh, scene, particles, folder))
-    write_csv(output_root / CSV_NAME, result)
+    write_rows_csv(output_root / CSV_NAME, result, CSV_COLUMNS)
     return result
-
-
-def write_csv(target: Path, rows: list[dict]) -> None:
-    """Rows as CSV, written to a temporary name and renamed."""
-    temporary = target.with_name(target.name + ".tmp")
-    with open(temporary, "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=CSV_COLUMNS)
-        writer.writeheader()
-        writer.writerows(rows)
-    os.replace(temporary, target)
 
 
 def read_csv(path: Path) -> list[dict]:
@@ -403,7 +393,7 @@ def run_plan(output_root: Path, plan: str, methods: list[str] | None = None, thr
 
     def record(row: dict) -> None:
         rows.append(row)
-        write_csv(target, kept + rows)
+        write_rows_csv(target, kept + rows, CSV_COLUMNS)
         print(",".join(str(row[key]) for key in ("case", "method", "outcome", "failure", "value", "error",
                                                   "wall_time_s")), flush=True)
 
@@ -656,7 +646,7 @@ def update_docs(rows: list[dict], page: Path, figures: Path) -> None:
     """Copies rows to docs/data/free_surfaces.csv (beside page), regenerates the charts under figures/ and the
     page's tables (render_tables)."""
     figures.mkdir(parents=True, exist_ok=True)
-    write_csv(page.parent / "data" / CSV_NAME, rows)
+    write_rows_csv(page.parent / "data" / CSV_NAME, rows, CSV_COLUMNS)
     plot_error_against_contrast(rows, figures / "free_surfaces_error_vs_contrast.png", "goal")
     plot_error_against_contrast(rows, figures / "free_surfaces_thin_error_vs_contrast.png", "thin")
     plot_error_against_cost(rows, figures / "free_surfaces_error_vs_cost.png", "goal")
