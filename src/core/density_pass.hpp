@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/active_set.hpp"
 #include "core/box.hpp"
 #include "core/config.hpp"
 #include "core/errors.hpp"
@@ -22,6 +23,7 @@
 #include "methods/method.hpp"
 #include "neighbours/candidate_lists.hpp"
 #include "neighbours/cell_list.hpp"
+#include "neighbours/support_grid.hpp"
 #include "physics/viscosity.hpp"
 #include "physics/walls.hpp"
 
@@ -47,7 +49,7 @@ class DensityPass {
   /// The run's settings and, shared with the force pass (core/hydro.hpp owns them), the neighbour structures
   /// and the volume weights x_i, which this pass writes.
   DensityPass(ParticleSet<Dim>& particles, const Box<Dim>& box, const RunConfig& config, const EosTable& eos,
-              const MethodParameters& parameters, double h_min, double h_max, CellList<Dim>& cells,
+              const MethodParameters& parameters, double h_min, double h_max, SupportGrid<Dim>& grid,
               CandidateLists<Dim, Kernel>& lists, std::vector<double>& volume_weight)
       : p_(particles),
         box_(box),
@@ -56,13 +58,16 @@ class DensityPass {
         parameters_(parameters),
         h_min_(h_min),
         h_max_(h_max),
-        cells_(cells),
+        grid_(grid),
         lists_(lists),
         volume_weight_(volume_weight) {}
 
   /// h_i from n_i h_i^D = eta^D, then y_i, rho_i, P_i, c_i, grad-h term, div v, curl v, Balsara; then the
-  /// wall particles' states from the fluid.
-  void run() {
+  /// wall particles' states from the fluid; for the particles of `active` (the others keep theirs, their
+  /// volume weights refreshed for their neighbours). A pass over every particle of a 1D or 2D run walks the
+  /// candidate lists; any other walks the support grid, which it leaves built on the supports for the force
+  /// pass. Both sum in their own candidates' order, so they agree only to round-off.
+  void run(const ActiveSet& active = ActiveSet::everyone()) {
     const Index n = p_.size();
     volume_weight_.resize(static_cast<std::size_t>(n));
     Index first_bad = n;
@@ -78,19 +83,28 @@ class DensityPass {
                              ": volume weight x = " + std::to_string(volume_weight_[k]) + " of method " +
                              std::string(Method::name) + " is not positive (pseudo-mass or pressure weight)");
     }
-
-    pending_.assign(static_cast<std::size_t>(n), 1);
-    // Every j within `reach` of particle i is among its candidates: from the cells, one reach for all (3D),
-    // or from its list, kept while every list still holds every pair it must (1D, 2D).
-    double reach = 0.0;     // 3D
-    double approach = 0.0;  // 1D, 2D: how much a pair's separation may have shrunk since the lists were built
     if constexpr (keeps_candidates) {
-      approach = lists_.refresh(p_, box_, cells_);
-    } else {
-      reach = largest_support<Kernel>(p_) * candidate_skin;
+      if (active.all) {
+        run_with_lists();
+        return;
+      }
     }
+    run_with_grid(active);
+  }
+
+ private:
+  static constexpr bool keeps_candidates = keeps_candidate_lists<Dim>;
+
+  /// The pass over every particle of a 1D or 2D run, from the candidate lists (kept while they cover every
+  /// pair, else rebuilt, with the reach an h iteration needed).
+  void run_with_lists() {
+    const Index n = p_.size();
+    lists_in_use_ = true;
+    pending_.assign(static_cast<std::size_t>(n), 1);
+    // Every j within reach of particle i is among its candidates: from its list, kept while every list still
+    // holds every pair it must.
+    double approach = lists_.refresh(p_, box_, grid_);  // how much a separation may have shrunk since
     for (int attempt = 0; attempt < 8; ++attempt) {
-      if constexpr (!keeps_candidates) cells_.build(box_, p_.position, reach);
       double needed = 0.0;
       Index failed = -1;
 #pragma omp parallel reduction(max : needed)
@@ -100,7 +114,7 @@ class DensityPass {
         for (Index i = 0; i < n; ++i) {
           if (!pending_[static_cast<std::size_t>(i)]) continue;
           const auto k = static_cast<std::size_t>(i);
-          const double reach_i = keeps_candidates ? lists_.reach(k) - approach : reach;
+          const double reach_i = lists_.reach(k) - approach;
           const double support_needed = density_particle(i, reach_i, approach, candidates);
           if (support_needed == 0.0) {
             pending_[k] = 0;
@@ -109,35 +123,77 @@ class DensityPass {
             failed = failed < 0 ? i : std::min(failed, i);
           } else {
             needed = std::max(needed, support_needed);
-            if constexpr (keeps_candidates) lists_.note_support_needed(k, support_needed);
+            lists_.note_support_needed(k, support_needed);
           }
         }
       }
-      if (failed >= 0) {
-        const auto k = static_cast<std::size_t>(failed);
-        std::ostringstream msg;
-        msg << "particle " << p_.particle_id[k] << ": smoothing length iteration left [h_min, h_max] = ["
-            << h_min_ << ", " << h_max_ << "] (h = " << p_.smoothing_length[k] << ")";
-        throw InstabilityError(msg.str());
-      }
+      if (failed >= 0) throw left_range(failed);
       if (needed == 0.0) {
-        const auto for_each_candidate = [this](Index w, const auto& f) { for_each_candidate_index(w, f); };
+        const auto for_each_candidate = [this](Index w, const auto& f) {
+          for (const std::int32_t j : lists_.list(static_cast<std::size_t>(w))) f(Index{j});
+        };
         walls::extrapolate_wall_states<Dim, Kernel>(p_, box_, for_each_candidate, eos_, parameters_,
+                                                    ActiveSet::everyone(),
                                                     Method::traits.volume_weight_from_pressure);
         return;
       }
-      if constexpr (keeps_candidates) {
-        lists_.build(p_, box_, cells_);
-        approach = 0.0;
-      } else {
-        reach = needed * candidate_skin;
-      }
+      lists_.build(p_, box_, grid_);
+      approach = 0.0;
     }
     throw InstabilityError("smoothing length iteration did not converge within 8 neighbour-grid rebuilds");
   }
 
- private:
-  static constexpr bool keeps_candidates = keeps_candidate_lists<Dim>;
+  /// The pass over the particles of `active` from the support grid, built here on the current supports; a
+  /// particle whose h iteration needs more than its reach gathers again with what it needs.
+  void run_with_grid(const ActiveSet& active) {
+    const Index n = p_.size();
+    const Index count = active.count(n);
+    lists_in_use_ = false;
+    grid_.build(box_, p_.position,
+                [this](std::size_t k) { return Kernel::template support<Dim>(p_.smoothing_length[k]); });
+    Index failed = n;
+#pragma omp parallel reduction(min : failed)
+    {
+      Scratch candidates;
+#pragma omp for schedule(dynamic, 16)
+      for (Index position = 0; position < count; ++position) {
+        const Index i = active[position];
+        double reach =
+            candidate_skin * Kernel::template support<Dim>(p_.smoothing_length[static_cast<std::size_t>(i)]);
+        double outcome = 1.0;
+        for (int attempt = 0; attempt < 8 && outcome > 0.0; ++attempt) {
+          outcome = density_particle(i, reach, 0.0, candidates);
+          reach = candidate_skin * outcome;
+        }
+        if (outcome != 0.0) failed = std::min(failed, i);
+      }
+    }
+    if (failed < n) throw left_range(failed);
+    // The force pass asks for every j within either support: the grid learns the supports that grew.
+    for (Index position = 0; position < count; ++position) {
+      const auto k = static_cast<std::size_t>(active[position]);
+      grid_.raise_radius(k, Kernel::template support<Dim>(p_.smoothing_length[k]));
+    }
+    if (p_.has_walls()) {
+      const auto for_each_candidate = [this](Index w, const auto& f) {
+        const auto k = static_cast<std::size_t>(w);
+        grid_.for_each_within(p_.position[k], p_.position,
+                              Kernel::template support<Dim>(p_.smoothing_length[k]),
+                              [&f](std::int32_t j, const Vec<Dim>&, double) { f(Index{j}); });
+      };
+      walls::extrapolate_wall_states<Dim, Kernel>(p_, box_, for_each_candidate, eos_, parameters_, active,
+                                                  Method::traits.volume_weight_from_pressure);
+    }
+  }
+
+  /// The error of an h iteration that left [h_min, h_max] (or found no h within 8 larger reaches).
+  [[nodiscard]] InstabilityError left_range(Index failed) const {
+    const auto k = static_cast<std::size_t>(failed);
+    std::ostringstream msg;
+    msg << "particle " << p_.particle_id[k] << ": smoothing length iteration left [h_min, h_max] = ["
+        << h_min_ << ", " << h_max_ << "] (h = " << p_.smoothing_length[k] << ")";
+    return InstabilityError(msg.str());
+  }
 
   /// The candidates of the density pass and their kernel terms at the last h tried (number_sums writes
   /// them, density_sums reads them), parallel to the candidate arrays.
@@ -148,21 +204,12 @@ class DensityPass {
     std::vector<double> gradient;  // dW/dr / r (0 at r = 0): grad_i W = gradient r_ij
   };
 
-  /// Calls f(j) for every candidate j of particle i: from the list or the cells.
-  template <class F>
-  void for_each_candidate_index(Index i, const F& f) const {
-    if constexpr (keeps_candidates) {
-      for (const std::int32_t j : lists_.list(static_cast<std::size_t>(i))) f(Index{j});
-    } else {
-      cells_.for_each_candidate(p_.position[static_cast<std::size_t>(i)], f);
-    }
-  }
-
-  /// The candidates of particle i (every j within `reach`, from its list or the cells) with their
-  /// separations, and the kernel-term arrays sized to them; `approach` as for with_separation (1D, 2D).
+  /// The candidates of particle i (every j within `reach`, from its list in a pass over all particles of a 1D
+  /// or 2D run, else from the support grid) with their separations, and the kernel-term arrays sized to
+  /// them; `approach` as for with_separation (lists).
   void gather_candidates(Index i, double reach, double approach, Scratch& scratch) const {
     const auto k = static_cast<std::size_t>(i);
-    if constexpr (keeps_candidates) {
+    if (keeps_candidates && lists_in_use_) {
       const auto& list = lists_.list(k);
       CandidateList<Dim>& c = scratch.list;
       c.size = 0;
@@ -180,7 +227,7 @@ class DensityPass {
       c.size = list.size();
       c.take_square_roots();
     } else {
-      cells_.gather(p_.position[k], p_.position, reach, scratch.list);
+      grid_.gather(p_.position[k], p_.position, reach, scratch.list);
     }
     if (scratch.w.size() < scratch.list.size) {
       scratch.w.resize(scratch.list.index.size());
@@ -327,10 +374,11 @@ class DensityPass {
   const MethodParameters& parameters_;
   double h_min_;
   double h_max_;
-  CellList<Dim>& cells_;
+  SupportGrid<Dim>& grid_;
   CandidateLists<Dim, Kernel>& lists_;
   std::vector<double>& volume_weight_;
-  std::vector<char> pending_;  // particles whose h the density pass has yet to converge
+  std::vector<char> pending_;  // particles whose h the density pass has yet to converge (lists)
+  bool lists_in_use_ = false;  // this pass gathers from the candidate lists (else the support grid)
 };
 
 }  // namespace spsph

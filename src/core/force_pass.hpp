@@ -10,11 +10,13 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/active_set.hpp"
 #include "core/box.hpp"
 #include "kernels/kernels.hpp"
 #include "methods/method.hpp"
 #include "neighbours/candidate_lists.hpp"
 #include "neighbours/cell_list.hpp"
+#include "neighbours/support_grid.hpp"
 #include "physics/walls.hpp"
 
 namespace spsph {
@@ -26,28 +28,33 @@ class ForcePass {
   /// of the last density pass; the force factors, written here, are between steps the particle sort's
   /// scratch.
   ForcePass(ParticleSet<Dim>& particles, const Box<Dim>& box, const MethodParameters& parameters,
-            CellList<Dim>& cells, CandidateLists<Dim, Kernel>& lists,
+            SupportGrid<Dim>& grid, CandidateLists<Dim, Kernel>& lists,
             const std::vector<double>& volume_weight, std::vector<ParticleFactors>& factors)
       : p_(particles),
         box_(box),
         parameters_(parameters),
-        cells_(cells),
+        grid_(grid),
         lists_(lists),
         volume_weight_(volume_weight),
         factors_(factors) {}
 
-  /// Accelerations, du/dt, dZ/dt, dy/dt, signal velocities and diffusion coefficients. In 1D and 2D a pair
-  /// of particles of the same chunk is evaluated once, on its lower side, for both
-  /// (Method::force_pair_symmetric), j's terms added to the chunk's accumulators, and a particle's sums are
-  /// those accumulators plus its own pairs' terms.
-  void run() {
+  /// Accelerations, du/dt, dZ/dt, dy/dt, signal velocities and diffusion coefficients of the particles of
+  /// `active`. The active particles are taken in chunks of force_chunk (fixed, so that the sums do not depend
+  /// on the number of threads), one thread's work each; a pair of active particles of the same chunk is
+  /// evaluated once, on its lower side, for both (Method::force_pair_symmetric), j's terms added to the
+  /// chunk's accumulators, and a particle's sums are those accumulators plus its own pairs' terms. A pass
+  /// over every particle of a 1D or 2D run walks the candidate lists; any other walks the support grid of the
+  /// density pass just before (`grid_ready`: else it is built here).
+  void run(const ActiveSet& active = ActiveSet::everyone(), bool grid_ready = false) {
     const Index n = p_.size();
     // 1D, 2D: how much a pair's separation may have changed since the lists were built
     double approach = 0.0;
-    if constexpr (keeps_candidates) {
-      approach = lists_.refresh(p_, box_, cells_);
-    } else if (const double support = largest_support<Kernel>(p_); support > cells_.cell_size()) {
-      cells_.build(box_, p_.position, support * candidate_skin);
+    const bool lists = keeps_candidates && active.all;
+    if (lists) {
+      approach = lists_.refresh(p_, box_, grid_);
+    } else if (!grid_ready) {
+      grid_.build(box_, p_.position,
+                  [this](std::size_t k) { return Kernel::template support<Dim>(p_.smoothing_length[k]); });
     }
     factors_.resize(static_cast<std::size_t>(n));
 #pragma omp parallel for schedule(static)
@@ -57,29 +64,37 @@ class ForcePass {
       factors_[k] = {p_.pressure[k] / (y * y), 1.0 / volume_weight_[k], 1.0 / p_.mass[k],
                      1.0 / Kernel::template support<Dim>(p_.smoothing_length[k])};
     }
+    // Where each active particle stands in `active` (-1: inactive), for the chunks' symmetric pairs.
+    if (!active.all) {
+      slot_.assign(static_cast<std::size_t>(n), -1);
+      for (std::size_t m = 0; m < active.indices.size(); ++m)
+        slot_[static_cast<std::size_t>(active.indices[m])] = static_cast<std::int32_t>(m);
+    }
     const ForceView<Dim> view{p_, volume_weight_, factors_, parameters_};
     const bool has_pseudo_mass_rate = !p_.pseudo_mass_rate.empty();  // released where unused
     const bool has_pseudo_density_rate = !p_.pseudo_density_rate.empty();
-    const Index chunks = (n + force_chunk - 1) / force_chunk;
+    const Index count = active.count(n);
+    const Index chunks = (count + force_chunk - 1) / force_chunk;
 #pragma omp parallel
     {
       Scratch scratch;
 #pragma omp for schedule(dynamic, 1)
       for (Index chunk = 0; chunk < chunks; ++chunk) {
         const Index begin = chunk * force_chunk;
-        const Index end = std::min(n, begin + force_chunk);
+        const Index end = std::min(count, begin + force_chunk);
         // What the chunk's particles receive from pairs evaluated on the lower side (symmetric pairs).
         std::vector<ForceAcc<Dim>>& received = scratch.received;
-        if constexpr (keeps_candidates) {
-          received.assign(static_cast<std::size_t>(end - begin), ForceAcc<Dim>());
-        }
-        for (Index i = begin; i < end; ++i) {
+        received.assign(static_cast<std::size_t>(end - begin), ForceAcc<Dim>());
+        for (Index position = begin; position < end; ++position) {
+          const Index i = active[position];
           const auto k = static_cast<std::size_t>(i);
-          const InteractingPairs counts = interacting_pairs(i, approach, scratch);
+          const std::size_t pairs_total =
+              lists ? interacting_pairs_listed(i, approach, scratch)
+                    : interacting_pairs_gridded(i, position, begin, end, active, scratch);
           ForceAcc<Dim> acc;
           acc.signal_velocity = 2.0 * p_.sound_speed[k];
           const CandidateList<Dim>& pairs = scratch.pairs;
-          for (std::size_t m = 0; m < counts.total; ++m) {
+          for (std::size_t m = 0; m < pairs_total; ++m) {
             PairGeom<Dim> g;
             g.i = i;
             g.j = pairs.index[m];
@@ -89,13 +104,14 @@ class ForcePass {
             g.gradient_i = scratch.gradient_i[m];
             g.gradient_j = scratch.gradient_j[m];
             g.v_dot_r = (p_.velocity[k] - p_.velocity[static_cast<std::size_t>(g.j)]).dot(g.r_ij);
-            if (m >= counts.symmetric_begin && m < counts.symmetric_end) {
-              Method::force_pair_symmetric(view, g, acc, received[static_cast<std::size_t>(g.j - begin)]);
+            const std::int32_t receiver = scratch.receiver[m];
+            if (receiver >= 0) {
+              Method::force_pair_symmetric(view, g, acc, received[static_cast<std::size_t>(receiver)]);
             } else {
               Method::force_pair(view, g, acc);
             }
           }
-          if constexpr (keeps_candidates) acc = merged(received[static_cast<std::size_t>(i - begin)], acc);
+          acc = merged(received[static_cast<std::size_t>(position - begin)], acc);
           p_.acceleration[k] = acc.acceleration;
           p_.internal_energy_rate[k] = acc.du_dt;
           if (has_pseudo_mass_rate) p_.pseudo_mass_rate[k] = acc.pseudo_mass_rate;
@@ -105,7 +121,7 @@ class ForcePass {
         }
       }
     }
-    walls::finish_forces(p_, parameters_);
+    walls::finish_forces(p_, parameters_, active);
   }
 
  private:
@@ -119,7 +135,8 @@ class ForcePass {
     std::vector<double> inverse_distance;   // 1 / r_ij
     std::vector<double> gradient_i;         // dW(r_ij, h_i)/dr / r_ij: grad_i W(h_i) = gradient_i r_ij
     std::vector<double> gradient_j;         // dW(r_ij, h_j)/dr / r_ij
-    // Per particle of the chunk: what it received from the symmetric pairs of lower particles (1D, 2D).
+    std::vector<std::int32_t> receiver;     // symmetric pairs: j's place in its chunk; -1: for i alone
+    // Per particle of the chunk: what it received from the symmetric pairs of lower particles.
     std::vector<ForceAcc<Dim>> received;
     /// Makes room for `extra` more pairs beyond pairs.size.
     void reserve_more(std::size_t extra) {
@@ -130,6 +147,7 @@ class ForcePass {
       inverse_distance.resize(capacity);
       gradient_i.resize(capacity);
       gradient_j.resize(capacity);
+      receiver.resize(capacity);
     }
   };
 
@@ -145,30 +163,25 @@ class ForcePass {
     return sum;
   }
 
-  /// How interacting_pairs split a particle's pairs: [symmetric_begin, symmetric_end) are evaluated for
-  /// both sides, the others for i only.
-  struct InteractingPairs {
-    std::size_t total = 0;
-    std::size_t symmetric_begin = 0;
-    std::size_t symmetric_end = 0;
-  };
-
-  /// The pairs of particle i that interact in the force pass (r < H_i or r < H_j, r > 0), with 1/r and the
-  /// kernel gradients' radial factors dW(r, h_i)/dr / r and dW(r, h_j)/dr / r. With candidate lists (1D,
-  /// 2D), i being in its force chunk [begin, end) (the lists' runs): the pairs with chunk particles j > i are
-  /// symmetric (evaluated here for both sides), those with chunk particles j < i are left out (evaluated on
-  /// j's side), and those with particles outside the chunk are for i alone; all in list order. In 3D (cells)
-  /// every pair is for i alone, in cell order. The candidates are kept without a branch (each is written, and
-  /// the count advances past those that interact); the arithmetic is then one branch-free loop over the pairs
-  /// that vectorises and rounds as a scalar loop would, so a pair's values do not depend on its place.
+  /// The pairs of particle i that interact in the force pass (r < H_i or r < H_j, r > 0) from its candidate
+  /// list (a pass over every particle of a 1D or 2D run), i being in its force chunk [begin, end) (the
+  /// lists' runs): the pairs with chunk particles j > i are symmetric (evaluated here for both sides), those
+  /// with chunk particles j < i are left out (evaluated on j's side), and those with particles outside the
+  /// chunk are for i alone; all in list order. The candidates are kept without a branch (each is written,
+  /// and the count advances past those that interact). Returns the number of pairs.
   /// `approach` as for CandidateLists::with_separation.
-  InteractingPairs interacting_pairs(Index i, double approach, Scratch& scratch) const {
+  std::size_t interacting_pairs_listed(Index i, double approach, Scratch& scratch) const {
     const auto k = static_cast<std::size_t>(i);
     const double support_i = Kernel::template support<Dim>(p_.smoothing_length[k]);
     const double support_i2 = support_i * support_i;
+    const Index begin = i / force_chunk * force_chunk;
     std::size_t count = 0;
     scratch.pairs.size = 0;
-    const auto keep = [&](Index j, const Vec<Dim>& r_ij) {
+    // The list ascends: [first, lower) j < begin, [lower, above_i) begin <= j <= i (left out), [above_i,
+    // upper) i < j < end (symmetric), [upper, last) j >= end.
+    const auto& list = lists_.list(k);
+    scratch.reserve_more(list.size());
+    const auto keep = [&](Index j, const Vec<Dim>& r_ij, bool symmetric) {
       const double r2 = r_ij.squaredNorm();
       const double inverse_support_j = factors_[static_cast<std::size_t>(j)].inverse_support;
       CandidateList<Dim>& pairs = scratch.pairs;
@@ -176,40 +189,70 @@ class ForcePass {
       for (int a = 0; a < Dim; ++a) pairs.separation[a][count] = r_ij[a];
       pairs.distance2[count] = r2;
       scratch.inverse_support_j[count] = inverse_support_j;
+      scratch.receiver[count] = symmetric ? static_cast<std::int32_t>(j - begin) : -1;
       // Pairs interact within the larger support; r = 0 is the particle itself (or one at the same place:
       // no direction).
       const bool within = r2 < support_i2 || r2 * inverse_support_j * inverse_support_j < 1.0;
       count += r2 != 0.0 && within ? 1 : 0;
     };
-    InteractingPairs split;
-    if constexpr (keeps_candidates) {
-      // The list ascends: [first, lower) j < begin, [lower, above_i) begin <= j <= i (left out), [above_i,
-      // upper) i < j < end (symmetric), [upper, last) j >= end.
-      const auto& list = lists_.list(k);
-      scratch.reserve_more(list.size());
-      const Vec<Dim>& r_i = p_.position[k];
-      const auto& runs = lists_.runs(k);
-      const auto lower = list.begin() + runs.below_begin;
-      const auto above_i = list.begin() + runs.up_to_i;
-      const auto upper = list.begin() + runs.below_end;
-      lists_.with_separation(box_, r_i, approach, [&](const auto& separation) {
-        const auto keep_range = [&](auto from, auto to) {
-          for (auto m = from; m != to; ++m)
-            keep(Index{*m}, separation(p_.position[static_cast<std::size_t>(*m)]));
-        };
-        keep_range(list.begin(), lower);
-        split.symmetric_begin = count;
-        keep_range(above_i, upper);
-        split.symmetric_end = count;
-        keep_range(upper, list.end());
-      });
-    } else {
-      cells_.for_each_candidate_separation(p_.position[k], p_.position, [&](Index j, const Vec<Dim>& r_ij) {
-        if (count == scratch.pairs.index.size()) scratch.reserve_more(count + 1);
-        keep(j, r_ij);
-      });
-    }
-    split.total = count;
+    const Vec<Dim>& r_i = p_.position[k];
+    const auto& runs = lists_.runs(k);
+    const auto lower = list.begin() + runs.below_begin;
+    const auto above_i = list.begin() + runs.up_to_i;
+    const auto upper = list.begin() + runs.below_end;
+    lists_.with_separation(box_, r_i, approach, [&](const auto& separation) {
+      const auto keep_range = [&](auto from, auto to, bool symmetric) {
+        for (auto m = from; m != to; ++m)
+          keep(Index{*m}, separation(p_.position[static_cast<std::size_t>(*m)]), symmetric);
+      };
+      keep_range(list.begin(), lower, false);
+      keep_range(above_i, upper, true);
+      keep_range(upper, list.end(), false);
+    });
+    kernel_gradients(k, count, scratch);
+    return count;
+  }
+
+  /// The same from the support grid (every other pass), in the order the grid walks them, for the active
+  /// particle i at `position` of `active`, in the chunk [begin, end) of positions: the pairs with active j of
+  /// the chunk at a later position are symmetric, those at an earlier one left out, all others for i alone.
+  std::size_t interacting_pairs_gridded(Index i, Index position, Index begin, Index end,
+                                        const ActiveSet& active, Scratch& scratch) const {
+    const auto k = static_cast<std::size_t>(i);
+    const double support_i = Kernel::template support<Dim>(p_.smoothing_length[k]);
+    const double support_i2 = support_i * support_i;
+    std::size_t count = 0;
+    scratch.pairs.size = 0;
+    grid_.for_each_within_either(
+        p_.position[k], p_.position, support_i, [&](std::int32_t j, const Vec<Dim>& r_ij, double r2) {
+          const auto l = static_cast<std::size_t>(j);
+          const double inverse_support_j = factors_[l].inverse_support;
+          // Pairs interact within the larger support; r = 0 is the particle itself (or one at the same
+          // place: no direction).
+          if (r2 == 0.0 || !(r2 < support_i2 || r2 * inverse_support_j * inverse_support_j < 1.0)) return;
+          const Index slot = active.all ? Index{j} : Index{slot_[l]};
+          std::int32_t receiver = -1;
+          if (slot >= begin && slot < end) {
+            if (slot < position) return;  // evaluated on j's side
+            receiver = static_cast<std::int32_t>(slot - begin);
+          }
+          if (count == scratch.pairs.index.size()) scratch.reserve_more(count + 16);
+          CandidateList<Dim>& pairs = scratch.pairs;
+          pairs.index[count] = j;
+          for (int a = 0; a < Dim; ++a) pairs.separation[a][count] = r_ij[a];
+          pairs.distance2[count] = r2;
+          scratch.inverse_support_j[count] = inverse_support_j;
+          scratch.receiver[count] = receiver;
+          ++count;
+        });
+    kernel_gradients(k, count, scratch);
+    return count;
+  }
+
+  /// 1/r and the kernel gradients' radial factors dW(r, h_i)/dr / r and dW(r, h_j)/dr / r of the first
+  /// `count` pairs: one branch-free loop that vectorises and rounds as a scalar loop would, so a pair's
+  /// values do not depend on its place.
+  void kernel_gradients(std::size_t k, std::size_t count, Scratch& scratch) const {
     scratch.pairs.size = count;
     const double inverse_support_i = factors_[k].inverse_support;
     const KernelScale scale_i = Kernel::template scale_from_inverse_support<Dim>(inverse_support_i);
@@ -238,16 +281,16 @@ class ForcePass {
       gradient_i[m] = (scale_i.norm_gradient * df_i) * inverse_r;
       gradient_j[m] = (scale_j.norm_gradient * df_j) * inverse_r;
     }
-    return split;
   }
 
   ParticleSet<Dim>& p_;
   const Box<Dim>& box_;
   const MethodParameters& parameters_;
-  CellList<Dim>& cells_;
+  SupportGrid<Dim>& grid_;
   CandidateLists<Dim, Kernel>& lists_;
   const std::vector<double>& volume_weight_;
   std::vector<ParticleFactors>& factors_;
+  std::vector<std::int32_t> slot_;  // a particle's place in `active` (-1: inactive), when not all are
 };
 
 }  // namespace spsph

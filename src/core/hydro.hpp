@@ -1,6 +1,7 @@
 // The generic driver of the SPH passes, templated on method, dimension and kernel: it owns what the density
-// pass (core/density_pass.hpp) and the force pass (core/force_pass.hpp) share (the cells, the candidate lists
-// of 1D and 2D runs, the volume weights and the force factors) and sorts the particles between steps.
+// pass (core/density_pass.hpp) and the force pass (core/force_pass.hpp) share (the support grid, the
+// candidate lists of 1D and 2D runs, the volume weights and the force factors) and sorts the particles
+// between steps.
 #pragma once
 
 #include <cstdint>
@@ -9,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/active_set.hpp"
 #include "core/box.hpp"
 #include "core/config.hpp"
 #include "core/density_pass.hpp"
@@ -20,6 +22,7 @@
 #include "methods/method.hpp"
 #include "neighbours/candidate_lists.hpp"
 #include "neighbours/cell_list.hpp"
+#include "neighbours/support_grid.hpp"
 
 namespace spsph {
 
@@ -38,8 +41,8 @@ class Hydro {
         parameters_(method_parameters(config)),
         h_min_(config.h_min > 0.0 ? config.h_min : 1e-6 * box.size.minCoeff()),
         h_max_(config.h_max <= 0.0 ? largest_h_for(box) : config.h_max),
-        density_(p_, box_, config_, eos_, parameters_, h_min_, h_max_, cells_, lists_, volume_weight_),
-        forces_(p_, box_, parameters_, cells_, lists_, volume_weight_, factors_) {}
+        density_(p_, box_, config_, eos_, parameters_, h_min_, h_max_, grid_, lists_, volume_weight_),
+        forces_(p_, box_, parameters_, grid_, lists_, volume_weight_, factors_) {}
   // The passes hold references to the members: a Hydro stays where it was built.
   Hydro(const Hydro&) = delete;
   Hydro& operator=(const Hydro&) = delete;
@@ -62,13 +65,26 @@ class Hydro {
     p_.reorder(cells_.sorted_order(), std::as_writable_bytes(std::span(factors_)));
     cells_.adopt_sorted_order();
     lists_.clear();  // the candidate lists name the old order
+    grid_ready_ = false;
   }
 
-  /// Density pass (DensityPass::run): h, then y, rho, P, c, grad-h term, div v, curl v, Balsara; walls.
-  void compute_density() { density_.run(); }
+  /// Density pass (DensityPass::run) of the particles of `active`: h, then y, rho, P, c, grad-h term,
+  /// div v, curl v, Balsara; walls.
+  void compute_density(const ActiveSet& active = ActiveSet::everyone()) {
+    grid_ready_ = false;
+    density_.run(active);
+    // The pass walked the support grid (it does but for every particle of a 1D or 2D run): it holds the
+    // supports, which the force pass of the same positions reuses.
+    grid_ready_ = !(keeps_candidate_lists<Dim> && active.all);
+  }
 
-  /// Force pass (ForcePass::run): accelerations and the rates of u, Z and y; gravity, walls.
-  void compute_forces() { forces_.run(); }
+  /// Force pass (ForcePass::run) of the particles of `active`: accelerations and the rates of u, Z and y;
+  /// gravity, walls. At the positions of the last density pass.
+  void compute_forces(const ActiveSet& active = ActiveSet::everyone()) {
+    const bool ready = grid_ready_;
+    grid_ready_ = false;  // a second force pass may follow a move
+    forces_.run(active, ready);
+  }
 
   static constexpr Index force_chunk = spsph::force_chunk;
 
@@ -113,7 +129,9 @@ class Hydro {
   MethodParameters parameters_;
   double h_min_;
   double h_max_;
-  CellList<Dim> cells_;
+  CellList<Dim> cells_;  // the sort's
+  SupportGrid<Dim> grid_;
+  bool grid_ready_ = false;  // grid_ holds the supports at the current positions (density pass to forces)
   CandidateLists<Dim, Kernel> lists_;
   std::vector<double> volume_weight_;     // x_i of the last density pass
   std::vector<ParticleFactors> factors_;  // per-particle factors of the force pass; the sort's scratch

@@ -14,6 +14,7 @@
 #include "core/box.hpp"
 #include "core/particles.hpp"
 #include "neighbours/cell_list.hpp"
+#include "neighbours/support_grid.hpp"
 
 namespace spsph {
 
@@ -95,12 +96,12 @@ class CandidateLists {
   }
 
   /// Builds every particle's list: the j within max(R_i, R_j), each particle's reach R_k being
-  /// candidate_skin times its support (or the support a failed h iteration needed), from the cells (rebuilt
-  /// here for the largest reach), in ascending order, so that the sums over a list do not depend on when it
+  /// candidate_skin times its support (or the support a failed h iteration needed), from a support grid of
+  /// the reaches (rebuilt here), in ascending order, so that the sums over a list do not depend on when it
   /// was built (a restart, which builds them afresh, then repeats the uninterrupted run bit for bit). The
   /// larger of the two reaches makes the lists symmetric: a pair is kept if either particle's support could
   /// come to hold the other.
-  void build(const ParticleSet<Dim>& p, const Box<Dim>& box, CellList<Dim>& cells) {
+  void build(const ParticleSet<Dim>& p, const Box<Dim>& box, SupportGrid<Dim>& grid) {
     const Index n = p.size();
     reach_.resize(static_cast<std::size_t>(n));
     support_needed_.resize(static_cast<std::size_t>(n), 0.0);
@@ -113,27 +114,23 @@ class CandidateLists {
       largest_reach = std::max(largest_reach, reach_[k]);
       support_needed_[k] = 0.0;
     }
-    cells.build(box, p.position, largest_reach);
+    grid.build(box, p.position, [this](std::size_t k) { return reach_[k]; });
     largest_reach_ = largest_reach;
     lists_.resize(static_cast<std::size_t>(n));
     runs_.resize(static_cast<std::size_t>(n));
-#pragma omp parallel
-    {
-      CandidateList<Dim> candidates;
-#pragma omp for schedule(dynamic, 64)
-      for (Index i = 0; i < n; ++i) {
-        const auto k = static_cast<std::size_t>(i);
-        cells.gather(p.position[k], p.position, largest_reach, candidates);
-        auto& list = lists_[k];
-        list.clear();
-        for (std::size_t m = 0; m < candidates.size; ++m) {
-          const std::int32_t j = candidates.index[m];
-          const double reach = std::max(reach_[k], reach_[static_cast<std::size_t>(j)]);
-          if (candidates.distance2[m] < reach * reach) list.push_back(j);
-        }
-        sort_nearly_sorted(list);
-        runs_[k] = runs_of(list, i, n);
-      }
+#pragma omp parallel for schedule(dynamic, 64)
+    for (Index i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      auto& list = lists_[k];
+      list.clear();
+      const double reach_i = reach_[k];
+      grid.for_each_within_either(
+          p.position[k], p.position, reach_i, [&](std::int32_t j, const Vec<Dim>& /*r_ij*/, double r2) {
+            const double reach = std::max(reach_i, reach_[static_cast<std::size_t>(j)]);
+            if (r2 < reach * reach) list.push_back(j);
+          });
+      sort_nearly_sorted(list);
+      runs_[k] = runs_of(list, i, n);
     }
     positions_ = p.position;
     ++builds_;
@@ -141,10 +138,10 @@ class CandidateLists {
 
   /// Keeps the lists where they still hold every pair that interacts (coverage), else builds them; returns
   /// the most a separation may have shrunk since the build (0 after a build), as with_separation takes it.
-  double refresh(const ParticleSet<Dim>& p, const Box<Dim>& box, CellList<Dim>& cells) {
+  double refresh(const ParticleSet<Dim>& p, const Box<Dim>& box, SupportGrid<Dim>& grid) {
     const Coverage covered = coverage(p, box);
     if (covered.complete) return covered.approach;
-    build(p, box, cells);
+    build(p, box, grid);
     return 0.0;
   }
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/active_set.hpp"
 #include "core/box.hpp"
 #include "core/particles.hpp"
 #include "eos/eos.hpp"
@@ -28,14 +29,17 @@ Vec<Dim> gravity_vector(const MethodParameters& parameters) {
 /// for_each_candidate(w, f) calls f(j) for every j within reach of wall particle w (its support at least).
 /// pressure_weight: also set a non-ideal wall's Y = m P_w / rho_w (general-EoS DISPH's volume weight) where
 /// the fluid gives it a positive pressure; a wall out of the fluid's reach keeps its Y.
+/// Only the wall particles of `active` are updated.
 template <int Dim, class Kernel, class ForEachCandidate>
 void extrapolate_wall_states(ParticleSet<Dim>& p, const Box<Dim>& box,
                              const ForEachCandidate& for_each_candidate, const EosTable& eos,
-                             const MethodParameters& parameters, bool pressure_weight = false) {
-  const Index n = p.size();
+                             const MethodParameters& parameters, const ActiveSet& active,
+                             bool pressure_weight = false) {
+  const Index count = active.count(p.size());
   const Vec<Dim> g = gravity_vector<Dim>(parameters);
 #pragma omp parallel for schedule(dynamic, 64)
-  for (Index w = 0; w < n; ++w) {
+  for (Index position = 0; position < count; ++position) {
+    const Index w = active[position];
     const auto k = static_cast<std::size_t>(w);
     if (!p.is_wall(k)) continue;
     const Vec<Dim> r_w = p.position[k];
@@ -79,16 +83,17 @@ void extrapolate_wall_states(ParticleSet<Dim>& p, const Box<Dim>& box,
 }
 
 /// After the force pass: fluid particles feel uniform gravity g; wall particles are held fixed (no
-/// acceleration, no rates), so the integrator leaves them where they are.
+/// acceleration, no rates), so the integrator leaves them where they are. Only the particles of `active`.
 template <int Dim>
-void finish_forces(ParticleSet<Dim>& p, const MethodParameters& parameters) {
+void finish_forces(ParticleSet<Dim>& p, const MethodParameters& parameters,
+                   const ActiveSet& active = ActiveSet::everyone()) {
   const Vec<Dim> g = gravity_vector<Dim>(parameters);
-  const Index n = p.size();
+  const Index count = active.count(p.size());
   const bool has_pseudo_mass_rate = !p.pseudo_mass_rate.empty();
   const bool has_pseudo_density_rate = !p.pseudo_density_rate.empty();
 #pragma omp parallel for schedule(static)
-  for (Index i = 0; i < n; ++i) {
-    const auto k = static_cast<std::size_t>(i);
+  for (Index position = 0; position < count; ++position) {
+    const auto k = static_cast<std::size_t>(active[position]);
     if (p.is_wall(k)) {
       p.acceleration[k].setZero();
       p.internal_energy_rate[k] = 0.0;

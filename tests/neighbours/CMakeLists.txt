@@ -1,1 +1,2 @@
 spsph_add_gtest(test_cell_list test_cell_list.cpp)
+spsph_add_gtest(test_support_grid test_support_grid.cpp)
