@@ -14,6 +14,7 @@
 #include "core/hydro.hpp"
 #include "core/run_start.hpp"
 #include "core/version.hpp"
+#include "integrators/individual_steps.hpp"
 #include "integrators/leapfrog.hpp"
 #include "io/run_file.hpp"
 #include "io/text_outputs.hpp"
@@ -57,7 +58,8 @@ Totals<Dim> totals(const ParticleSet<Dim>& p) {
 /// none.
 template <int Dim>
 std::string find_instability(const ParticleSet<Dim>& p, const Box<Dim>& box, double h_min, double h_max,
-                             bool has_pseudo_mass, const EosTable& eos) {
+                             bool has_pseudo_mass, const EosTable& eos,
+                             const ActiveSet& checked = ActiveSet::everyone()) {
   auto describe = [&](std::size_t k, const std::string& quantity, double value, const std::string& expected) {
     std::ostringstream msg;
     msg.precision(10);
@@ -65,7 +67,9 @@ std::string find_instability(const ParticleSet<Dim>& p, const Box<Dim>& box, dou
         << value << " (" << expected << ")";
     return msg.str();
   };
-  for (std::size_t k = 0; k < p.position.size(); ++k) {
+  const Index count = checked.count(p.size());
+  for (Index position = 0; position < count; ++position) {
+    const auto k = static_cast<std::size_t>(checked[position]);
     for (int a = 0; a < Dim; ++a) {
       if (!std::isfinite(p.position[k][a])) return describe(k, "position", p.position[k][a], "not finite");
       if (!std::isfinite(p.velocity[k][a])) return describe(k, "velocity", p.velocity[k][a], "not finite");
@@ -116,13 +120,21 @@ class Simulation {
       : data_(std::move(data)),
         options_(std::move(options)),
         hydro_(data_.particles, data_.box, data_.config),
-        integrator_(hydro_) {
+        integrator_(hydro_),
+        individual_(choice_value("time_steps", time_step_choices, data_.config.time_steps) ==
+                    TimeSteps::individual),
+        steps_(hydro_, data_.config, 0.0) {
     // The parameters are those check_parameters accepted (app/command_line.cpp).
     dt_min_ = data_.config.dt_min > 0.0 ? data_.config.dt_min
                                         : 1e-9 * (data_.config.end_time - data_.config.start_time);
+    steps_.set_dt_min(dt_min_);
+    if (data_.state.in_block && !individual_) {
+      throw InputError("the checkpoint stopped within a block of individual time steps: continue it with "
+                       "time_steps = individual (--time-steps individual)");
+    }
     const IntegratedFields integrated = hydro_.integrated_fields();
     data_.particles.size_optional_fields(integrated.pseudo_mass, integrated.pseudo_density,
-                                         hydro_.parameters().time_dependent_alpha);
+                                         hydro_.parameters().time_dependent_alpha, individual_);
   }
 
   ParticleSet<Dim>& particles() { return data_.particles; }
@@ -217,7 +229,7 @@ class Simulation {
                                       restarted);
     write_run_json_running();
     if (!restarted) {
-      write_diagnostics(diagnostics, 0.0);
+      write_diagnostics(diagnostics, 0.0, data_.particles.size());
       write_frame();
     }
     const double end = config.end_time;
@@ -230,28 +242,40 @@ class Simulation {
                    " at t = " + std::to_string(state.time);
         break;
       }
+      if (individual_) {
+        const IndividualOutcome step = advance_individually();
+        if (!step.problem.empty()) {
+          message_ = step.problem;
+          outcome = Outcome::unstable;
+          break;
+        }
+        ++state.step;
+        write_diagnostics(diagnostics, step.report.drift, step.report.active);
+        if (step.report.block_done) lands_on_output(diagnostics);
+        if (options_.progress) {
+          const auto now = std::chrono::steady_clock::now();
+          if (now - last_progress > std::chrono::milliseconds(500) || state.time >= end) {
+            last_progress = now;
+            print_progress(step.report.drift, wall_start);
+          }
+        }
+        continue;
+      }
       double dt = time_step<Kernel>(data_.particles, config);
       double target = state.time + dt;
-      bool lands_on_output = false;
+      bool landing = false;
       if (target >= state.next_output_time) {
         target = state.next_output_time;
-        lands_on_output = true;
+        landing = true;
       }
       if (target >= end) {
         target = end;
-        lands_on_output = true;
+        landing = true;
       }
       dt = target - state.time;
-      if (!(dt >= dt_min_) && !(lands_on_output && dt > 0.0)) {
+      if (!(dt >= dt_min_) && !(landing && dt > 0.0)) {
         const auto& p = data_.particles;
-        const std::size_t k = time_step_limiter<Kernel>(p, config);
-        std::ostringstream msg;
-        msg.precision(10);
-        msg << "particle " << p.particle_id[k] << ": time step dt = " << dt
-            << " fell below the floor dt_min = " << dt_min_ << " (its h = " << p.smoothing_length[k]
-            << ", signal velocity = " << p.signal_velocity[k] << ", sound speed = " << p.sound_speed[k]
-            << ") at t = " << state.time << " (step " << state.step + 1 << ")";
-        message_ = msg.str();
+        message_ = step_too_short(time_step_limiter<Kernel>(p, config), dt);
         outcome = Outcome::unstable;
         break;
       }
@@ -264,17 +288,8 @@ class Simulation {
       }
       state.time = target;
       ++state.step;
-      write_diagnostics(diagnostics, dt);
-      if (lands_on_output) {
-        write_frame();
-        diagnostics.flush();
-        if (config.checkpoint_interval > 0.0 && state.time >= state.next_checkpoint_time &&
-            state.time < end) {
-          write_checkpoint();
-          while (state.next_checkpoint_time <= state.time)
-            state.next_checkpoint_time += config.checkpoint_interval;
-        }
-      }
+      write_diagnostics(diagnostics, dt, data_.particles.size());
+      if (landing) lands_on_output(diagnostics);
       if (options_.progress) {
         const auto now = std::chrono::steady_clock::now();
         if (now - last_progress > std::chrono::milliseconds(500) || state.time >= end) {
@@ -290,20 +305,88 @@ class Simulation {
     return outcome;
   }
 
-  std::vector<std::string> diagnostic_columns() const {
-    return {
-        "time",       "step",       "dt",         "kinetic_energy", "internal_energy",   "total_energy",
-        "momentum_x", "momentum_y", "momentum_z", "particles",      "pseudo_mass_total", "pressure_clamps"};
+  /// At an output time (the end of a block with individual steps): the frame, and a checkpoint when due.
+  void lands_on_output(io::DiagnosticsWriter& diagnostics) {
+    auto& state = data_.state;
+    const auto& config = data_.config;
+    write_frame();
+    diagnostics.flush();
+    if (config.checkpoint_interval > 0.0 && state.time >= state.next_checkpoint_time &&
+        state.time < config.end_time) {
+      write_checkpoint();
+      while (state.next_checkpoint_time <= state.time) state.next_checkpoint_time += config.checkpoint_interval;
+    }
   }
 
-  void write_diagnostics(io::DiagnosticsWriter& writer, double dt) {
+  /// The message of a step dt below dt_min, of the particle at storage index k.
+  std::string step_too_short(std::size_t k, double dt) const {
+    const auto& p = data_.particles;
+    std::ostringstream msg;
+    msg.precision(10);
+    msg << "particle " << p.particle_id[k] << ": time step dt = " << dt << " fell below the floor dt_min = "
+        << dt_min_ << " (its h = " << p.smoothing_length[k] << ", signal velocity = " << p.signal_velocity[k]
+        << ", sound speed = " << p.sound_speed[k] << ") at t = " << data_.state.time << " (step "
+        << data_.state.step + 1 << ")";
+    return msg.str();
+  }
+
+  struct IndividualOutcome {
+    typename IndividualSteps<Method, Dim, Kernel>::Report report;
+    std::string problem;  // empty: the step went well
+  };
+
+  /// One system step with individual time steps, a block started first where none is under way (the block
+  /// ends at the next output time or the end). The checks of advance() on the particles it updated.
+  IndividualOutcome advance_individually() {
+    auto& state = data_.state;
+    IndividualOutcome outcome;
+    try {
+      if (!state.in_block) {
+        const double end = std::min(state.next_output_time, data_.config.end_time);
+        const auto started = steps_.start_block(data_.particles, state, end);
+        if (started.too_short >= 0) {
+          outcome.problem = step_too_short(static_cast<std::size_t>(started.too_short), started.too_short_dt);
+          return outcome;
+        }
+      }
+      outcome.report = steps_.step(data_.particles, data_.box, state);
+      const auto& active = steps_.active();
+      outcome.problem = find_instability(
+          data_.particles, data_.box, hydro_.h_min(), hydro_.h_max(), hydro_.integrated_fields().pseudo_mass,
+          hydro_.eos(),
+          static_cast<Index>(active.size()) == data_.particles.size() ? ActiveSet::everyone()
+                                                                      : ActiveSet::only(active));
+      if (outcome.problem.empty() && outcome.report.too_short >= 0) {
+        return {outcome.report, step_too_short(static_cast<std::size_t>(outcome.report.too_short),
+                                               outcome.report.too_short_dt)};
+      }
+    } catch (const InstabilityError& e) {
+      outcome.problem = e.what();
+    }
+    if (!outcome.problem.empty()) {
+      std::ostringstream msg;
+      msg.precision(10);
+      msg << outcome.problem << " at t = " << state.time << " (step " << state.step + 1 << ")";
+      outcome.problem = msg.str();
+    }
+    return outcome;
+  }
+
+  std::vector<std::string> diagnostic_columns() const {
+    return {"time",       "step",       "dt",        "kinetic_energy",    "internal_energy", "total_energy",
+            "momentum_x", "momentum_y", "momentum_z", "particles",        "pseudo_mass_total",
+            "pressure_clamps", "active"};
+  }
+
+  /// A row of diagnostics.csv: the totals, and how many particles the step updated (all, with a global step).
+  void write_diagnostics(io::DiagnosticsWriter& writer, double dt, Index active) {
     const Totals<Dim> t = totals(data_.particles);
     Eigen::Vector3d momentum = Eigen::Vector3d::Zero();
     for (int a = 0; a < Dim; ++a) momentum[a] = t.momentum[a];
     writer.write_row({data_.state.time, static_cast<double>(data_.state.step), dt, t.kinetic, t.internal,
                       t.kinetic + t.internal, momentum[0], momentum[1], momentum[2],
                       static_cast<double>(data_.particles.size()), t.pseudo_mass,
-                      static_cast<double>(t.pressure_clamps)});
+                      static_cast<double>(t.pressure_clamps), static_cast<double>(active)});
   }
 
   void write_frame() {
@@ -314,6 +397,7 @@ class Simulation {
     // share the liquid's material.
     std::vector<std::string_view> fields = Method::output_fields();
     if (data_.particles.has_walls()) fields.push_back("particle_kind");
+    if (individual_) fields.push_back("time_bin");
     io::write_vtu_frame((dir / io::frame_file_name(state.next_frame)).string(), data_.particles, state.time,
                         fields);
     state.frame_times.resize(static_cast<std::size_t>(state.next_frame));
@@ -371,6 +455,7 @@ class Simulation {
   void write_run_json(Outcome outcome, std::chrono::steady_clock::time_point wall_start) const {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     const std::int64_t steps_this_run = data_.state.step - first_step_;
+    const std::int64_t updates = particle_updates_this_run(steps_this_run);
     io::JsonObject json = run_json_common();
     const char* name = outcome == Outcome::completed     ? "completed"
                        : outcome == Outcome::unstable    ? "unstable"
@@ -382,13 +467,14 @@ class Simulation {
         .add("steps", data_.state.step)
         .add("steps_this_run", steps_this_run)
         .add("wall_time_s", wall)
-        .add("particle_steps", steps_this_run * static_cast<std::int64_t>(data_.particles.size()))
-        .add("particle_steps_per_second", wall > 0.0 ? static_cast<double>(steps_this_run) *
-                                                           static_cast<double>(data_.particles.size()) / wall
-                                                     : 0.0)
+        .add("particle_steps", updates)
+        .add("particle_steps_per_second", wall > 0.0 ? static_cast<double>(updates) / wall : 0.0)
         .add("frames", data_.state.next_frame)
         .add("candidate_list_builds_this_run", hydro_.candidate_list_builds())
         .add("barotropic_mass_factors", mass_factors_json())
+        .add("time_steps", data_.config.time_steps)
+        .add("updates_per_bin_this_run", updates_per_bin())
+        .add("wake_ups_this_run", steps_.wake_ups())
         .add("peak_resident_bytes", io::peak_resident_bytes());
     io::write_file_atomically((std::filesystem::path(options_.output_directory) / "run.json").string(),
                               json.str(2));
@@ -401,6 +487,29 @@ class Simulation {
       factors.add(data_.config.materials[m].name, mass_factors_[m]);
     }
     return factors;
+  }
+
+  /// Particle updates (particle-steps) this run: every particle each step with a global step.
+  std::int64_t particle_updates_this_run(std::int64_t steps_this_run) const {
+    if (!individual_) return steps_this_run * static_cast<std::int64_t>(data_.particles.size());
+    std::int64_t sum = 0;
+    for (const std::int64_t count : steps_.updates_per_bin()) sum += count;
+    return sum;
+  }
+
+  /// {"0": updates of bin 0, ...} with individual steps (a bin's step is the block's length / 2^b); with a
+  /// global step every update as bin 0.
+  io::JsonObject updates_per_bin() const {
+    io::JsonObject bins;
+    if (!individual_) {
+      bins.add("0", particle_updates_this_run(data_.state.step - first_step_));
+      return bins;
+    }
+    const auto& counts = steps_.updates_per_bin();
+    for (std::size_t b = 0; b < counts.size(); ++b) {
+      if (counts[b] > 0) bins.add(std::to_string(b), counts[b]);
+    }
+    return bins;
   }
 
   void print_progress(double dt, std::chrono::steady_clock::time_point wall_start) const {
@@ -417,6 +526,8 @@ class Simulation {
   RunOptions options_;
   Hydro<Method, Dim, Kernel> hydro_;
   Leapfrog<Method, Dim, Kernel> integrator_;
+  bool individual_ = false;  // time_steps = individual
+  IndividualSteps<Method, Dim, Kernel> steps_;
   double dt_min_ = 0.0;
   std::int64_t first_step_ = data_.state.step;
   std::vector<double> mass_factors_;  // per material, from RunStart::calibrate_masses (empty: not calibrated)

@@ -85,6 +85,14 @@ inline constexpr std::array<Choice<PseudoMassStart>, 2> pseudo_mass_starts{
     {{"number_density", PseudoMassStart::number_density, "Z = 1 / sum_j W_ij (Hu & Adams 2006)"},
      {"mass_weighted", PseudoMassStart::mass_weighted, "Z = m / rho, rho = sum_j m_j W_ij"}}};
 inline constexpr auto pseudo_mass_start_names = choice_names(pseudo_mass_starts);
+/// time_steps: one step for every particle (the smallest one's), or each particle its own power-of-two
+/// fraction of the output interval with a limiter (integrators/individual_steps.hpp).
+enum class TimeSteps { individual, global };
+inline constexpr std::array<Choice<TimeSteps>, 2> time_step_choices{
+    {{"individual", TimeSteps::individual,
+      "each particle its own step, the block's length / 2^b, within a factor 4 of its neighbours'"},
+     {"global", TimeSteps::global, "every particle the smallest particle's step"}}};
+inline constexpr auto time_step_names = choice_names(time_step_choices);
 
 /// Where a string parameter's valid values come from.
 enum class ChoicesFrom {
@@ -131,6 +139,7 @@ struct RunConfig {
   double viscous_cfl = 0.125;
   std::string mass_calibration = "barotropic";
   std::string pseudo_mass_start = "number_density";
+  std::string time_steps = "global";
   std::vector<Material> materials{Material{}};
 };
 
@@ -228,6 +237,9 @@ void for_each_parameter(Config& c, F&& f) {
   f(P{"pseudo_mass_start", "SPSPH's Z where the run file has no PseudoMass", any, ChoicesFrom::table,
       pseudo_mass_start_names},
     c.pseudo_mass_start);
+  f(P{"time_steps", "time steps: individual (power-of-two bins, limiter) or global", any, ChoicesFrom::table,
+      time_step_names},
+    c.time_steps);
 }
 
 }  // namespace spsph

@@ -65,25 +65,61 @@ class Hydro {
     p_.reorder(cells_.sorted_order(), std::as_writable_bytes(std::span(factors_)));
     cells_.adopt_sorted_order();
     lists_.clear();  // the candidate lists name the old order
-    grid_ready_ = false;
+    grid_current_ = false;
   }
 
   /// Density pass (DensityPass::run) of the particles of `active`: h, then y, rho, P, c, grad-h term,
   /// div v, curl v, Balsara; walls.
   void compute_density(const ActiveSet& active = ActiveSet::everyone()) {
-    grid_ready_ = false;
+    grid_current_ = false;
     density_.run(active);
     // The pass walked the support grid (it does but for every particle of a 1D or 2D run): it holds the
     // supports, which the force pass of the same positions reuses.
-    grid_ready_ = !(keeps_candidate_lists<Dim> && active.all);
+    grid_current_ = !(keeps_candidate_lists<Dim> && active.all);
   }
 
   /// Force pass (ForcePass::run) of the particles of `active`: accelerations and the rates of u, Z and y;
   /// gravity, walls. At the positions of the last density pass.
   void compute_forces(const ActiveSet& active = ActiveSet::everyone()) {
-    const bool ready = grid_ready_;
-    grid_ready_ = false;  // a second force pass may follow a move
-    forces_.run(active, ready);
+    const bool lists = keeps_candidate_lists<Dim> && active.all;
+    forces_.run(active, grid_current_);
+    grid_current_ = !lists;  // the lists' refresh may have rebuilt the grid on their reaches
+  }
+
+  /// Makes the support grid hold the current supports at the current positions, for for_each_neighbour
+  /// (a pass that walked the candidate lists, a sort or a restart leaves it otherwise). Call serially, between
+  /// the passes and any move.
+  void prepare_neighbour_queries() {
+    if (grid_current_) return;
+    grid_.build(box_, p_.position,
+                [this](std::size_t k) { return Kernel::template support<Dim>(p_.smoothing_length[k]); });
+    grid_current_ = true;
+  }
+
+  /// Calls f(j, r_ij, r2) for every j != i with |r_ij| < max(H_i, H_j), the pairs that interact, in the order
+  /// the support grid walks them (prepare_neighbour_queries first).
+  template <class F>
+  void for_each_neighbour(Index i, F&& f) const {
+    const auto k = static_cast<std::size_t>(i);
+    const double support_i = Kernel::template support<Dim>(p_.smoothing_length[k]);
+    grid_.for_each_within_either(p_.position[k], p_.position, support_i,
+                                 [&](std::int32_t j, const Vec<Dim>& r_ij, double r2) {
+                                   if (static_cast<Index>(j) == i) return;
+                                   const double support_j = Kernel::template support<Dim>(
+                                       p_.smoothing_length[static_cast<std::size_t>(j)]);
+                                   if (r2 < support_i * support_i || r2 < support_j * support_j) f(j, r_ij, r2);
+                                 });
+  }
+
+  /// Calls f(j, r_ij, r2) for every j != i within i's own support H_i (gathering), in the order the support
+  /// grid walks them (prepare_neighbour_queries first).
+  template <class F>
+  void for_each_gathered_neighbour(Index i, F&& f) const {
+    const auto k = static_cast<std::size_t>(i);
+    grid_.for_each_within(p_.position[k], p_.position, Kernel::template support<Dim>(p_.smoothing_length[k]),
+                          [&](std::int32_t j, const Vec<Dim>& r_ij, double r2) {
+                            if (static_cast<Index>(j) != i) f(j, r_ij, r2);
+                          });
   }
 
   static constexpr Index force_chunk = spsph::force_chunk;
@@ -131,7 +167,7 @@ class Hydro {
   double h_max_;
   CellList<Dim> cells_;  // the sort's
   SupportGrid<Dim> grid_;
-  bool grid_ready_ = false;  // grid_ holds the supports at the current positions (density pass to forces)
+  bool grid_current_ = false;  // grid_ holds the supports at the current positions
   CandidateLists<Dim, Kernel> lists_;
   std::vector<double> volume_weight_;     // x_i of the last density pass
   std::vector<ParticleFactors> factors_;  // per-particle factors of the force pass; the sort's scratch

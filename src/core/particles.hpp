@@ -91,6 +91,15 @@ struct ParticleSet {
   // --- time-dependent viscosity switch (viscosity_switch = cullen_dehnen; in checkpoints) -----
   std::vector<double> viscosity_alpha;               // alpha_i, evolved each step (*)
   std::vector<double> previous_velocity_divergence;  // div v of the previous density pass (*)
+
+  // --- individual time steps (time_steps = individual; integrators/individual_steps.hpp) -------
+  std::vector<std::int32_t> time_bin;         // b: the step is the block's length / 2^b (*)
+  std::vector<std::int64_t> step_begin;       // the step's ends in ticks of the block (2^52 per block) (*)
+  std::vector<std::int64_t> step_end;         // (*)
+  std::vector<Vec<Dim>> velocity_half;        // v + a dt/2 at the step's start: the drift's velocity (*)
+  std::vector<double> internal_energy_half;   // u + du/dt dt/2 (*)
+  std::vector<double> pseudo_mass_half;       // Z + dZ/dt dt/2 (*)
+  std::vector<double> pseudo_density_half;    // y + dy/dt dt/2 (integrated variant) (*)
   // (*) and the Z and y rates: empty in runs that do not use them (size_optional_fields).
 
   [[nodiscard]] Index size() const { return static_cast<Index>(position.size()); }
@@ -126,9 +135,10 @@ struct ParticleSet {
   /// Sizes the optional fields a run uses (keeping their values) and empties the others, so that those
   /// cost no memory (up to 56 bytes per particle in 3D): wall_velocity without wall particles, the Z and y
   /// rates where the method does not integrate them, viscosity_alpha and previous_velocity_divergence
-  /// without the time-dependent viscosity switch. Every reader and writer of them checks that they are sized.
+  /// without the time-dependent viscosity switch, the time bins and half-step values with a global step.
+  /// Every reader and writer of them checks that they are sized.
   void size_optional_fields(bool uses_pseudo_mass_rate, bool uses_pseudo_density_rate,
-                            bool uses_viscosity_alpha) {
+                            bool uses_viscosity_alpha, bool individual_steps = false) {
     const auto n = position.size();
     const auto size_if = [n](bool used, auto& field) {
       using Field = std::decay_t<decltype(field)>;
@@ -145,6 +155,13 @@ struct ParticleSet {
     size_if(uses_pseudo_density_rate, pseudo_density_rate);
     size_if(uses_viscosity_alpha, viscosity_alpha);
     size_if(uses_viscosity_alpha, previous_velocity_divergence);
+    size_if(individual_steps, time_bin);
+    size_if(individual_steps, step_begin);
+    size_if(individual_steps, step_end);
+    size_if(individual_steps, velocity_half);
+    size_if(individual_steps, internal_energy_half);
+    size_if(individual_steps && uses_pseudo_mass_rate, pseudo_mass_half);
+    size_if(individual_steps && uses_pseudo_density_rate, pseudo_density_half);
   }
 
   /// Bytes of scratch that reorder needs: one of the widest field (a position or velocity vector).
@@ -240,6 +257,20 @@ struct ParticleSet {
     f(FieldInfo{"previous_velocity_divergence", "", in_checkpoint | released, P::optional,
                 "div v, previous pass"},
       s.previous_velocity_divergence);
+    f(FieldInfo{"time_bin", "", in_frames | in_checkpoint | released, P::optional,
+                "individual steps: the block's length / 2^b"},
+      s.time_bin);
+    f(FieldInfo{"step_begin", "", in_checkpoint | released, P::optional, "step start, ticks of the block"},
+      s.step_begin);
+    f(FieldInfo{"step_end", "", in_checkpoint | released, P::optional, "step end, ticks of the block"},
+      s.step_end);
+    f(FieldInfo{"velocity_half", "", in_checkpoint | released, P::optional, "v + a dt/2"}, s.velocity_half);
+    f(FieldInfo{"internal_energy_half", "", in_checkpoint | released, P::optional, "u + du/dt dt/2"},
+      s.internal_energy_half);
+    f(FieldInfo{"pseudo_mass_half", "", in_checkpoint | released, P::optional, "Z + dZ/dt dt/2"},
+      s.pseudo_mass_half);
+    f(FieldInfo{"pseudo_density_half", "", in_checkpoint | released, P::optional, "y + dy/dt dt/2"},
+      s.pseudo_density_half);
   }
 };
 

@@ -219,6 +219,11 @@ void write_checkpoint_group(const Target& target, const Location& file, const Ru
   write_scalar<std::int32_t>(target, at, "has_smoothing_length", data.has_smoothing_length ? 1 : 0);
   write_scalar<std::int32_t>(target, at, "has_pseudo_mass", data.has_pseudo_mass ? 1 : 0);
   write_dataset(target, at, "frame_times", state.frame_times, 0);
+  write_scalar<std::int32_t>(target, at, "in_block", state.in_block ? 1 : 0);
+  write_scalar(target, at, "block_start", state.block_start);
+  write_scalar(target, at, "block_end", state.block_end);
+  write_scalar(target, at, "block_tick", state.block_tick);
+  write_scalar(target, at, "updates_since_sort", state.updates_since_sort);
 }
 
 template <int Dim>

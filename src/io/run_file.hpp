@@ -22,6 +22,13 @@ struct RunState {
   double next_checkpoint_time = 0.0;
   std::vector<double> frame_times;  // physical time of every frame written so far
   bool from_checkpoint = false;     // true when read from a checkpoint (/Checkpoint present)
+  // Individual time steps (integrators/individual_steps.hpp): the block [block_start, block_end] being
+  // integrated, at tick block_tick of its 2^52; no block (every particle synchronised at `time`) when false.
+  bool in_block = false;
+  double block_start = 0.0;
+  double block_end = 0.0;
+  std::int64_t block_tick = 0;
+  std::int64_t updates_since_sort = 0;  // particle updates since the last sort of the particles
 };
 
 template <int Dim>

@@ -580,6 +580,14 @@ void read_checkpoint(const Source& source, const Location& at, RunData<Dim>& dat
   state.next_checkpoint_time = read_number(source, at, "next_checkpoint_time");
   state.frame_times =
       read_table<double>(source, at, "frame_times", scalar_shape(), std::nullopt, true)->values;
+  // Individual time steps' block (absent from checkpoints written before them: no block).
+  if (has_attribute(at.id, "in_block")) {
+    state.in_block = read_whole_number(source, at, "in_block", 0, 1) == 1;
+    state.block_start = read_number(source, at, "block_start");
+    state.block_end = read_number(source, at, "block_end");
+    state.block_tick = read_int64(source, at, "block_tick");
+    state.updates_since_sort = read_int64(source, at, "updates_since_sort");
+  }
   state.from_checkpoint = true;
 }
 

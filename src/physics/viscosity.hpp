@@ -37,21 +37,24 @@ inline double evolved_alpha(double alpha, double alpha_loc, double dt, double su
   return alpha_loc + (alpha - alpha_loc) * std::exp(-dt / tau);
 }
 
-/// After a density pass dt after the previous one: alpha_i from local_alpha and evolved_alpha, with
-/// d(div v)/dt = (div v - div v_previous) / dt; then div v_previous = div v. Needs velocity_divergence,
+/// After particle k's density pass dt after its previous one: alpha_k from local_alpha and evolved_alpha,
+/// with d(div v)/dt = (div v - div v_previous) / dt; then div v_previous = div v. Needs velocity_divergence,
 /// sound_speed and smoothing_length of this pass; support = gamma_K h.
+template <class Particles>
+void update_alpha_of(Particles& p, std::size_t k, double dt, double support_over_h, double alpha_max) {
+  const double support = support_over_h * p.smoothing_length[k];
+  const double rate = (p.velocity_divergence[k] - p.previous_velocity_divergence[k]) / dt;
+  const double alpha_loc = local_alpha(p.velocity_divergence[k], rate, support, p.sound_speed[k], alpha_max);
+  p.viscosity_alpha[k] = evolved_alpha(p.viscosity_alpha[k], alpha_loc, dt, support, p.sound_speed[k]);
+  p.previous_velocity_divergence[k] = p.velocity_divergence[k];
+}
+
+/// update_alpha_of for every particle, dt after the previous density pass of all.
 template <class Particles>
 void update_alpha(Particles& p, double dt, double support_over_h, double alpha_max) {
   const auto n = p.viscosity_alpha.size();
 #pragma omp parallel for schedule(static)
-  for (std::size_t k = 0; k < n; ++k) {
-    const double support = support_over_h * p.smoothing_length[k];
-    const double rate = (p.velocity_divergence[k] - p.previous_velocity_divergence[k]) / dt;
-    const double alpha_loc =
-        local_alpha(p.velocity_divergence[k], rate, support, p.sound_speed[k], alpha_max);
-    p.viscosity_alpha[k] = evolved_alpha(p.viscosity_alpha[k], alpha_loc, dt, support, p.sound_speed[k]);
-    p.previous_velocity_divergence[k] = p.velocity_divergence[k];
-  }
+  for (std::size_t k = 0; k < n; ++k) update_alpha_of(p, k, dt, support_over_h, alpha_max);
 }
 
 /// At the start of a run: alpha_i = 0 and d(div v)/dt = 0 (no previous pass), as SPHENIX starts from
