@@ -46,7 +46,8 @@ io::JsonArray methods() {
     traits.add("density_by_continuity", M::traits.density_by_continuity)
         .add("clamps_pressure", M::traits.clamps_pressure)
         .add("fixed_smoothing_length", M::traits.fixed_smoothing_length)
-        .add("volume_weight_from_pressure", M::traits.volume_weight_from_pressure);
+        .add("volume_weight_from_pressure", M::traits.volume_weight_from_pressure)
+        .add("mass_density_of_ideal_gas", M::traits.mass_density_of_ideal_gas);
     return io::JsonObject()
         .add("name", std::string(M::name))
         .add("description", std::string(M::description))

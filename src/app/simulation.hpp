@@ -129,8 +129,9 @@ class Simulation {
                                         : 1e-9 * (data_.config.end_time - data_.config.start_time);
     steps_.set_dt_min(dt_min_);
     if (data_.state.in_block && !individual_) {
-      throw InputError("the checkpoint stopped within a block of individual time steps: continue it with "
-                       "time_steps = individual (--time-steps individual)");
+      throw InputError(
+          "the checkpoint stopped within a block of individual time steps: continue it with "
+          "time_steps = individual (--time-steps individual)");
     }
     const IntegratedFields integrated = hydro_.integrated_fields();
     data_.particles.size_optional_fields(integrated.pseudo_mass, integrated.pseudo_density,
@@ -314,7 +315,8 @@ class Simulation {
     if (config.checkpoint_interval > 0.0 && state.time >= state.next_checkpoint_time &&
         state.time < config.end_time) {
       write_checkpoint();
-      while (state.next_checkpoint_time <= state.time) state.next_checkpoint_time += config.checkpoint_interval;
+      while (state.next_checkpoint_time <= state.time)
+        state.next_checkpoint_time += config.checkpoint_interval;
     }
   }
 
@@ -323,10 +325,10 @@ class Simulation {
     const auto& p = data_.particles;
     std::ostringstream msg;
     msg.precision(10);
-    msg << "particle " << p.particle_id[k] << ": time step dt = " << dt << " fell below the floor dt_min = "
-        << dt_min_ << " (its h = " << p.smoothing_length[k] << ", signal velocity = " << p.signal_velocity[k]
-        << ", sound speed = " << p.sound_speed[k] << ") at t = " << data_.state.time << " (step "
-        << data_.state.step + 1 << ")";
+    msg << "particle " << p.particle_id[k] << ": time step dt = " << dt
+        << " fell below the floor dt_min = " << dt_min_ << " (its h = " << p.smoothing_length[k]
+        << ", signal velocity = " << p.signal_velocity[k] << ", sound speed = " << p.sound_speed[k]
+        << ") at t = " << data_.state.time << " (step " << data_.state.step + 1 << ")";
     return msg.str();
   }
 
@@ -351,11 +353,11 @@ class Simulation {
       }
       outcome.report = steps_.step(data_.particles, data_.box, state);
       const auto& active = steps_.active();
-      outcome.problem = find_instability(
-          data_.particles, data_.box, hydro_.h_min(), hydro_.h_max(), hydro_.integrated_fields().pseudo_mass,
-          hydro_.eos(),
-          static_cast<Index>(active.size()) == data_.particles.size() ? ActiveSet::everyone()
-                                                                      : ActiveSet::only(active));
+      outcome.problem = find_instability(data_.particles, data_.box, hydro_.h_min(), hydro_.h_max(),
+                                         hydro_.integrated_fields().pseudo_mass, hydro_.eos(),
+                                         static_cast<Index>(active.size()) == data_.particles.size()
+                                             ? ActiveSet::everyone()
+                                             : ActiveSet::only(active));
       if (outcome.problem.empty() && outcome.report.too_short >= 0) {
         return {outcome.report, step_too_short(static_cast<std::size_t>(outcome.report.too_short),
                                                outcome.report.too_short_dt)};
@@ -373,9 +375,10 @@ class Simulation {
   }
 
   std::vector<std::string> diagnostic_columns() const {
-    return {"time",       "step",       "dt",        "kinetic_energy",    "internal_energy", "total_energy",
-            "momentum_x", "momentum_y", "momentum_z", "particles",        "pseudo_mass_total",
-            "pressure_clamps", "active"};
+    return {
+        "time",       "step",       "dt",         "kinetic_energy", "internal_energy",   "total_energy",
+        "momentum_x", "momentum_y", "momentum_z", "particles",      "pseudo_mass_total", "pressure_clamps",
+        "active"};
   }
 
   /// A row of diagnostics.csv: the totals, and how many particles the step updated (all, with a global step).

@@ -237,8 +237,8 @@ void for_each_parameter(Config& c, F&& f) {
   f(P{"pseudo_mass_start", "SPSPH's Z where the run file has no PseudoMass", any, ChoicesFrom::table,
       pseudo_mass_start_names},
     c.pseudo_mass_start);
-  f(P{"time_steps", "time steps: individual (power-of-two bins, limiter) or global", any, ChoicesFrom::table,
-      time_step_names},
+  f(P{"time_steps", "one step for all particles, or each its own (power-of-two bins with a limiter)", any,
+      ChoicesFrom::table, time_step_names},
     c.time_steps);
 }
 

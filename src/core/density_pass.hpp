@@ -296,6 +296,7 @@ class DensityPass {
       const Vec<Dim> grad_w = scratch.gradient[k] * r_ij;
       const Vec<Dim> v_ij = v_i - p_.velocity[l];
       s.weighted_density += x_j * scratch.w[k];
+      if constexpr (Method::traits.mass_density_of_ideal_gas) s.mass_density += p_.mass[l] * scratch.w[k];
       s.dy_dh += x_j * scratch.dw_dh[k];
       s.divergence_sum += x_j * v_ij.dot(grad_w);
       s.curl_sum += x_j * cross<Dim>(v_ij, grad_w);
@@ -358,6 +359,12 @@ class DensityPass {
     double sound_speed = eos_.sound_speed(material, rho, p_.internal_energy[k]);
     p_.pressure_clamped[k] = 0;
     pressure = Method::density_end(p_, k, eos_, rho, pressure, sound_speed);
+    // rho = m y / x gave P and c; the mass density is what the viscosity's rho_ij and the frames see (DISPH:
+    // m P_bar / ((gamma - 1) m u) counts hot neighbours in P_bar, 1e6 ahead of a blast; SWIFT's
+    // pressure-energy scheme keeps this sum likewise).
+    if constexpr (Method::traits.mass_density_of_ideal_gas) {
+      if (eos_.is_ideal_gas(material)) p_.density[k] = s.mass_density;
+    }
     p_.pressure[k] = pressure;
     p_.sound_speed[k] = sound_speed;
     const double divergence = general_volume::velocity_divergence<Dim>(s);

@@ -87,8 +87,8 @@ class Hydro {
   }
 
   /// Makes the support grid hold the current supports at the current positions, for for_each_neighbour
-  /// (a pass that walked the candidate lists, a sort or a restart leaves it otherwise). Call serially, between
-  /// the passes and any move.
+  /// (a pass that walked the candidate lists, a sort or a restart leaves it otherwise). Call serially,
+  /// between the passes and any move.
   void prepare_neighbour_queries() {
     if (grid_current_) return;
     grid_.build(box_, p_.position,
@@ -102,13 +102,13 @@ class Hydro {
   void for_each_neighbour(Index i, F&& f) const {
     const auto k = static_cast<std::size_t>(i);
     const double support_i = Kernel::template support<Dim>(p_.smoothing_length[k]);
-    grid_.for_each_within_either(p_.position[k], p_.position, support_i,
-                                 [&](std::int32_t j, const Vec<Dim>& r_ij, double r2) {
-                                   if (static_cast<Index>(j) == i) return;
-                                   const double support_j = Kernel::template support<Dim>(
-                                       p_.smoothing_length[static_cast<std::size_t>(j)]);
-                                   if (r2 < support_i * support_i || r2 < support_j * support_j) f(j, r_ij, r2);
-                                 });
+    grid_.for_each_within_either(
+        p_.position[k], p_.position, support_i, [&](std::int32_t j, const Vec<Dim>& r_ij, double r2) {
+          if (static_cast<Index>(j) == i) return;
+          const double support_j =
+              Kernel::template support<Dim>(p_.smoothing_length[static_cast<std::size_t>(j)]);
+          if (r2 < support_i * support_i || r2 < support_j * support_j) f(j, r_ij, r2);
+        });
   }
 
   /// Calls f(j, r_ij, r2) for every j != i within i's own support H_i (gathering), in the order the support

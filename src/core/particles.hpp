@@ -93,13 +93,13 @@ struct ParticleSet {
   std::vector<double> previous_velocity_divergence;  // div v of the previous density pass (*)
 
   // --- individual time steps (time_steps = individual; integrators/individual_steps.hpp) -------
-  std::vector<std::int32_t> time_bin;         // b: the step is the block's length / 2^b (*)
-  std::vector<std::int64_t> step_begin;       // the step's ends in ticks of the block (2^52 per block) (*)
-  std::vector<std::int64_t> step_end;         // (*)
-  std::vector<Vec<Dim>> velocity_half;        // v + a dt/2 at the step's start: the drift's velocity (*)
-  std::vector<double> internal_energy_half;   // u + du/dt dt/2 (*)
-  std::vector<double> pseudo_mass_half;       // Z + dZ/dt dt/2 (*)
-  std::vector<double> pseudo_density_half;    // y + dy/dt dt/2 (integrated variant) (*)
+  std::vector<std::int32_t> time_bin;        // b: the step is the block's length / 2^b (*)
+  std::vector<std::int64_t> step_begin;      // the step's ends in ticks of the block (2^52 per block) (*)
+  std::vector<std::int64_t> step_end;        // (*)
+  std::vector<Vec<Dim>> velocity_half;       // v + a dt/2 at the step's start: the drift's velocity (*)
+  std::vector<double> internal_energy_half;  // u + du/dt dt/2 (*)
+  std::vector<double> pseudo_mass_half;      // Z + dZ/dt dt/2 (*)
+  std::vector<double> pseudo_density_half;   // y + dy/dt dt/2 (integrated variant) (*)
   // (*) and the Z and y rates: empty in runs that do not use them (size_optional_fields).
 
   [[nodiscard]] Index size() const { return static_cast<Index>(position.size()); }

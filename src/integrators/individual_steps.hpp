@@ -119,8 +119,8 @@ class IndividualSteps {
     if (hydro_.parameters().time_dependent_alpha) {
       for (const std::int32_t i : active_) {
         const auto k = static_cast<std::size_t>(i);
-        viscosity::update_alpha_of(p, k, t_next - time_of(state, p.step_begin[k]), Kernel::template gamma<Dim>(),
-                                   hydro_.parameters().viscosity_alpha);
+        viscosity::update_alpha_of(p, k, t_next - time_of(state, p.step_begin[k]),
+                                   Kernel::template gamma<Dim>(), hydro_.parameters().viscosity_alpha);
       }
     }
     hydro_.compute_forces(active);
@@ -206,9 +206,10 @@ class IndividualSteps {
         if (pseudo_density) p.pseudo_density[k] = p.pseudo_density_half[k] + since * p.pseudo_density_rate[k];
         if constexpr (!Method::traits.fixed_smoothing_length) {
           // dh/dt = (h/D) div v (predicted_smoothing_length), step by step
-          p.smoothing_length[k] = std::clamp(
-              p.smoothing_length[k] * drift_exp(std::clamp(p.velocity_divergence[k] * drift / Dim, -0.2, 0.2)),
-              h_min, h_max);
+          p.smoothing_length[k] =
+              std::clamp(p.smoothing_length[k] *
+                             drift_exp(std::clamp(p.velocity_divergence[k] * drift / Dim, -0.2, 0.2)),
+                         h_min, h_max);
         }
       }
     }
@@ -280,7 +281,8 @@ class IndividualSteps {
             const Vec<Dim> r_ij = p.position[k] - p.position[l];  // the sign of v_ij . r_ij is what counts
             const double v_dot_r = (p.velocity[k] - p.velocity[l]).dot(r_ij);
             double v_sig = p.sound_speed[k] + p.sound_speed[l];
-            if (v_dot_r < 0.0) v_sig -= beta * v_dot_r / std::max(r_ij.norm(), std::numeric_limits<double>::min());
+            if (v_dot_r < 0.0)
+              v_sig -= beta * v_dot_r / std::max(r_ij.norm(), std::numeric_limits<double>::min());
             const double length = time_of(state, p.step_end[l]) - time_of(state, p.step_begin[l]);
             wake = length * v_sig > cfl_length * p.smoothing_length[l];
           }
@@ -321,7 +323,8 @@ class IndividualSteps {
       p.velocity_half[l] = p.velocity[l] + half_to_next * p.acceleration[l];
       p.internal_energy_half[l] = p.internal_energy[l] + half_to_next * p.internal_energy_rate[l];
       if (pseudo_mass) p.pseudo_mass_half[l] = p.pseudo_mass[l] + half_to_next * p.pseudo_mass_rate[l];
-      if (pseudo_density) p.pseudo_density_half[l] = p.pseudo_density[l] + half_to_next * p.pseudo_density_rate[l];
+      if (pseudo_density)
+        p.pseudo_density_half[l] = p.pseudo_density[l] + half_to_next * p.pseudo_density_rate[l];
     }
     report.woken = woken;
     wake_ups_ += woken;
@@ -330,12 +333,12 @@ class IndividualSteps {
   Hydro<Method, Dim, Kernel>& hydro_;
   const RunConfig& config_;
   double dt_min_;
-  std::vector<std::int32_t> all_;                   // 0 .. n-1 (a block's start updates every particle)
-  std::vector<std::int32_t> active_;                // those the last step updated
-  std::vector<std::vector<std::int32_t>> found_;    // per thread, while drifting
-  std::vector<int> wanted_;                         // the bin a particle being updated asks for
-  std::vector<std::uint8_t> updating_;              // 1: being given its next step now
-  std::vector<std::uint8_t> woken_;                 // 1: its step is cut short
+  std::vector<std::int32_t> all_;                 // 0 .. n-1 (a block's start updates every particle)
+  std::vector<std::int32_t> active_;              // those the last step updated
+  std::vector<std::vector<std::int32_t>> found_;  // per thread, while drifting
+  std::vector<int> wanted_;                       // the bin a particle being updated asks for
+  std::vector<std::uint8_t> updating_;            // 1: being given its next step now
+  std::vector<std::uint8_t> woken_;               // 1: its step is cut short
   std::vector<std::int64_t> updates_per_bin_;
   std::int64_t wake_ups_ = 0;
 };

@@ -23,6 +23,8 @@ struct MethodTraits {
   bool clamps_pressure = false;         // P is floored at Method::pressure_floor(rho, c), counted per step
   bool fixed_smoothing_length = false;  // h keeps its initial value (no iteration, no prediction)
   bool volume_weight_from_pressure = false;  // non-ideal EoS: x = Y = m P / rho in pseudo_mass, walls' too
+  bool mass_density_of_ideal_gas =
+      false;  // ideal gas: the density (output, viscosity) is sum_j m_j W_ij(h_i)
 };
 
 /// The per-particle fields a method integrates in time besides position, velocity and internal energy.

@@ -82,6 +82,7 @@ struct DensityAcc {
   double dn_dh = 0.0;
   double weighted_density = 0.0;  // y_i = sum_j x_j W(r_ij, h_i)
   double dy_dh = 0.0;
+  double mass_density = 0.0;    // sum_j m_j W(r_ij, h_i), where traits.mass_density_of_ideal_gas
   double divergence_sum = 0.0;  // sum_j x_j v_ij . grad_i W_ij
   Eigen::Matrix<double, (Dim == 3 ? 3 : 1), 1> curl_sum =
       Eigen::Matrix<double, (Dim == 3 ? 3 : 1), 1>::Zero();

@@ -1,5 +1,5 @@
-// The time bins of individual steps (integrators/individual_steps.hpp): a step's bin in a block, the smallest bin
-// a step may start at a given tick, and the drift's exp.
+// The time bins of individual steps (integrators/individual_steps.hpp): a step's bin in a block, the smallest
+// bin a step may start at a given tick, and the drift's exp.
 #include <gtest/gtest.h>
 
 #include <cmath>

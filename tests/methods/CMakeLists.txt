@@ -37,3 +37,6 @@ spsph_add_methods_pytest(methods.kelvin_helmholtz ${CMAKE_CURRENT_SOURCE_DIR}/te
 spsph_add_methods_pytest(methods.example_solver ${CMAKE_CURRENT_SOURCE_DIR}/test_example_solver.py)
 set_property(TEST methods.example_solver APPEND PROPERTY ENVIRONMENT
              "SPSPH_SOLVER_EXAMPLE=$<TARGET_FILE:spsph-solver-example>")
+spsph_add_methods_pytest(methods.disph_sedov ${CMAKE_CURRENT_SOURCE_DIR}/test_disph_sedov.py)
+set_property(TEST methods.disph_sedov APPEND PROPERTY ENVIRONMENT
+             "PYTHONPATH=${CMAKE_SOURCE_DIR}/pipelines:${CMAKE_SOURCE_DIR}/tests/support")

@@ -17,7 +17,10 @@ struct Disph : MethodBase<Disph> {
   /// DISPH requires P > 0: a non-positive EoS pressure is clamped to pressure_floor and counted. With a
   /// non-ideal EoS its volume weight is Y = m P / rho, which wall particles take from their extrapolated
   /// pressure (physics/walls.hpp).
-  static constexpr MethodTraits traits{.clamps_pressure = true, .volume_weight_from_pressure = true};
+  /// Its reported density, which the viscosity's rho_ij reads, is for an ideal gas the mass density
+  /// sum_j m_j W_ij (h_i), not m P_bar / ((gamma - 1) m u) (docs/method.md "DISPH on the Sedov blast").
+  static constexpr MethodTraits traits{
+      .clamps_pressure = true, .volume_weight_from_pressure = true, .mass_density_of_ideal_gas = true};
 
   /// Ideal gas: x_i = (gamma-1) m_i u_i, so y_i = P_i = sum_j (gamma-1) m_j u_j W(r_ij, h_i)
   /// (Saitoh & Makino 2013, ApJ 768, 44). Other EoS: x_i = Y_i = m_i P_i / rho_i from the last evaluation
