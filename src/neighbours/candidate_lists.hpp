@@ -18,12 +18,13 @@
 
 namespace spsph {
 
-/// Whether each particle keeps a list of its candidates (Verlet list) for both passes: in 1D and 2D (about
-/// 25 per particle at eta 1.2348, 4 bytes each, and 8 Dim + 16 bytes for the positions the lists were built
-/// at, the reaches and the supports a failed h iteration needed). In 3D there are about 100, so each pass
-/// walks the cells rather than hold 400 bytes per particle.
+/// Whether each particle keeps a list of its candidates (Verlet list) for both passes: in every dimension. About
+/// 25 per particle in 2D at eta 1.2348 and 150 in 3D, 4 bytes each, and 8 Dim + 16 bytes for the positions the
+/// lists were built at, the reaches and the supports a failed h iteration needed. In 3D the lists cost about
+/// 600 bytes per particle (the 48^3 cube's peak memory 78 -> 146 MB) and halve the cost per pair of walking
+/// the support grid in each pass (docs/benchmarks.md: 1.15x 2D's per pair with them, 2.2x without).
 template <int Dim>
-inline constexpr bool keeps_candidate_lists = Dim < 3;
+inline constexpr bool keeps_candidate_lists = true;
 
 /// A particle's reach is candidate_skin times the support it must cover; the 10 % skin lets the lists serve
 /// while particles move (by at most 5 % of a support) or h grows.

@@ -15,17 +15,22 @@
 namespace spsph {
 namespace {
 
-/// The seed's square test set-up at n x n (jittered lattice, masses 4:1), cubic spline, eta = 1.2348,
-/// with small random velocities as in a running test: without them every pair would recede or approach
-/// alike and the viscosity's work and branches would not be those of a real run.
-ParticleSet<2> square_test(int n) {
-  auto p = testing_support::lattice<2>(n, 1.0, 2.5 / (2.0 / 3.0), 0.01, 1u);
+/// The seed's square test set-up at n^Dim (jittered lattice, masses 4:1 inside the central square or cube of
+/// half the box's width), cubic spline, eta = 1.2348, with small random velocities as in a running test:
+/// without them every pair would recede or approach alike and the viscosity's work and branches would not be
+/// those of a real run.
+template <int Dim>
+ParticleSet<Dim> square_test(int n) {
+  auto p = testing_support::lattice<Dim>(n, 1.0, 2.5 / (2.0 / 3.0), 0.01, 1u);
   std::mt19937 random(7u);
   std::uniform_real_distribution<double> velocity(-1e-3, 1e-3);
   for (std::size_t k = 0; k < p.position.size(); ++k) {
-    p.velocity[k] = Vec<2>(velocity(random), velocity(random));
-    const Vec<2> r = p.position[k] - Vec<2>(0.5, 0.5);
-    if (std::abs(r[0]) <= 0.25 && std::abs(r[1]) <= 0.25) {
+    bool inside = true;
+    for (int a = 0; a < Dim; ++a) {
+      p.velocity[k][a] = velocity(random);
+      inside = inside && std::abs(p.position[k][a] - 0.5) <= 0.25;
+    }
+    if (inside) {
       p.mass[k] *= 4.0;
       p.internal_energy[k] /= 4.0;
     }
@@ -34,10 +39,10 @@ ParticleSet<2> square_test(int n) {
 }
 
 /// The square test with converged h, sorted by cell, ready for timed passes.
-template <class Method>
+template <class Method, int Dim = 2>
 struct SquareFixture {
   explicit SquareFixture(const benchmark::State& state)
-      : particles(square_test(static_cast<int>(state.range(0)))), hydro(particles, box, config) {
+      : particles(square_test<Dim>(static_cast<int>(state.range(0)))), hydro(particles, box, config) {
     omp_set_num_threads(static_cast<int>(state.range(1)));
     hydro.compute_density();
     hydro.sort_particles();
@@ -49,16 +54,17 @@ struct SquareFixture {
     for (auto c : particles.neighbour_count) sum += with_self ? c : c - 1;
     return sum;
   }
-  ParticleSet<2> particles;
-  Box<2> box = testing_support::periodic_unit_box<2>();
+  ParticleSet<Dim> particles;
+  Box<Dim> box = testing_support::periodic_unit_box<Dim>();
   RunConfig config;
-  Hydro<Method, 2, CubicSpline> hydro;
+  Hydro<Method, Dim, CubicSpline> hydro;
 };
 
-/// The density pass at fixed positions: the candidate lists are kept (as in most steps of a run; 1D, 2D).
-template <class Method>
+/// The density pass at fixed positions: the candidate lists are kept (as in most steps of a run; 1D, 2D), the
+/// support grid walked (3D).
+template <class Method, int Dim = 2>
 void density_loop(benchmark::State& state) {
-  SquareFixture<Method> fixture(state);
+  SquareFixture<Method, Dim> fixture(state);
   double pairs = 0.0;
   for (auto _ : state) {
     fixture.hydro.compute_density();
@@ -67,9 +73,9 @@ void density_loop(benchmark::State& state) {
   state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
 }
 
-template <class Method>
+template <class Method, int Dim = 2>
 void force_loop(benchmark::State& state) {
-  SquareFixture<Method> fixture(state);
+  SquareFixture<Method, Dim> fixture(state);
   double pairs = 0.0;
   for (auto _ : state) {
     fixture.hydro.compute_forces();
@@ -113,6 +119,9 @@ BENCHMARK_TEMPLATE(density_loop, Ssph)->Args({128, 1})->Args({128, 2})->Unit(ben
 BENCHMARK_TEMPLATE(force_loop, Ssph)->Args({128, 1})->Args({128, 2})->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(force_loop, Disph)->Args({128, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(force_loop, Spsph)->Args({128, 1})->Unit(benchmark::kMillisecond);
+// 3D at 32^3 (about 2.3x the 2D pairs per particle): the cost per pair against 2D's (issue 25).
+BENCHMARK_TEMPLATE2(density_loop, Ssph, 3)->Args({32, 1})->Args({32, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE2(force_loop, Ssph, 3)->Args({32, 1})->Args({32, 2})->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(step_loop, Ssph)->Args({128, 1})->Args({128, 2})->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(step_loop, Spsph)->Args({128, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK(frame_write)->Args({128, 1})->Unit(benchmark::kMillisecond);
