@@ -98,8 +98,8 @@ TYPED_TEST(HydroTest, ListsKeptWhileParticlesMoveGiveTheResultsOfListsBuiltAfres
   // move of 40 % of h leaves them incomplete, and they are rebuilt (again where h then grows past the new
   // reach). Either way the results must be those of a new driver (lists built at the moved positions), bit
   // for bit: the same pairs, summed in the same order. A missing pair or another order changes the last
-  // bits of some field. 3D walks the cells in both passes: it builds no lists.
-  EXPECT_EQ(kept.candidate_list_builds() > 0, D < 3);
+  // bits of some field. Every dimension keeps lists.
+  EXPECT_GT(kept.candidate_list_builds(), 0);
   unsigned seed = 31;
   for (const auto& [fraction, rebuilds] :
        {std::pair{0.01, false}, std::pair{0.01, false}, std::pair{0.4, true}}) {
@@ -113,7 +113,7 @@ TYPED_TEST(HydroTest, ListsKeptWhileParticlesMoveGiveTheResultsOfListsBuiltAfres
     fresh.compute_forces();
     EXPECT_EQ(testing_support::differing_fields(p, fresh_particles), std::vector<std::string>{})
         << "after move " << seed - 31 << " of " << fraction << " h";
-    EXPECT_EQ(kept.candidate_list_builds() > builds_before, D < 3 && rebuilds)
+    EXPECT_EQ(kept.candidate_list_builds() > builds_before, rebuilds)
         << "after move " << seed - 31 << " of " << fraction << " h";
   }
 }

@@ -49,7 +49,7 @@ SECTION_KEYS: dict[str, tuple[str, ...]] = {
     "atmosphere": ("density_ratio", "density", "pressure", "thickness", "material", "extent", "spacing_multiple"),
     "method": ("name", "kernel", "eta", "neighbours", "cfl", "viscosity", "diffusion", "h_tolerance", "h_min",
                "h_max", "dt_min", "grad_h", "threads", "wall_slip", "wcsph_delta", "acceleration_cfl",
-               "viscous_cfl", "mass_calibration"),
+               "viscous_cfl", "mass_calibration", "time_steps"),
     "method.viscosity": ("alpha", "beta", "switch"),
     "method.diffusion": ("alpha", "variant", "cfl"),
 }
@@ -530,7 +530,8 @@ class _SceneBuilder:
         numbers = [(table, "cfl", "cfl"), (table, "h_tolerance", "h_tolerance"), (table, "h_min", "h_min"),
                    (table, "h_max", "h_max"), (table, "dt_min", "dt_min"), (table, "wcsph_delta", "wcsph_delta"),
                    (table, "acceleration_cfl", "acceleration_cfl"), (table, "viscous_cfl", "viscous_cfl")]
-        choices = [(table, "wall_slip", "wall_slip"), (table, "mass_calibration", "mass_calibration")]
+        choices = [(table, "wall_slip", "wall_slip"), (table, "mass_calibration", "mass_calibration"),
+                   (table, "time_steps", "time_steps")]
         viscosity = table.table("viscosity", SECTION_KEYS["method.viscosity"])
         if viscosity is not None:
             numbers += [(viscosity, "alpha", "viscosity_alpha"), (viscosity, "beta", "viscosity_beta")]
