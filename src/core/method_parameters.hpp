@@ -8,6 +8,7 @@
 
 #include "core/config.hpp"
 #include "core/errors.hpp"
+#include "eos/eos.hpp"
 #include "methods/pair.hpp"
 
 namespace spsph {
@@ -38,6 +39,12 @@ inline MethodParameters method_parameters(const RunConfig& c) {
   m.gravity = {c.gravity_x, c.gravity_y, c.gravity_z};
   m.density_diffusion_delta = c.wcsph_delta;
   m.no_slip_walls = choice_value("wall_slip", wall_slips, c.wall_slip) == WallSlip::no_slip;
+  const EosTable eos(c.materials);
+  if (!eos.all_ideal_gas()) {
+    for (std::size_t k = 0; k < eos.size(); ++k) {
+      m.non_ideal_material.push_back(eos.is_ideal_gas(static_cast<int>(k)) ? 0 : 1);
+    }
+  }
   return m;
 }
 
