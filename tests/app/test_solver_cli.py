@@ -150,6 +150,47 @@ def test_restart_is_bit_identical(tmp_path: Path, method: str, switch: str) -> N
     assert full_rows[-5:] == resumed_rows[-5:]
 
 
+def test_restart_is_bit_identical_for_general_eos_disph(tmp_path: Path) -> None:
+    """General-EoS DISPH integrates Y = m P / rho (pseudo_mass) with its rate: both must travel in the
+    checkpoint. The square as two Tait liquids at rho c^2 / P = 1 and 0.4 at the background pressure 2.5, where
+    the integrated Y is stable (docs/free_surfaces.md "DISPH with a liquid"); u = 100, carried but unused by
+    Tait (a negative u, which the adiabatic du/dt would reach from the square's u, is refused on restart)."""
+    ic = tmp_path / "run.h5"
+    square_ic(ic)
+    with h5py.File(ic, "r+") as f:
+        rho = np.where(f["PartType0/MaterialIDs"][()] == 1, 4.0, 1.0)
+        f["PartType0/Density"] = rho
+        f["PartType0/InternalEnergy"][...] = 100.0
+        for key, (rho0, c0) in {"0": (1.0, 1.0), "1": (4.0, 0.5)}.items():
+            material = f["Materials"][key]
+            for name in list(material.attrs):
+                if name not in ("name",):
+                    del material.attrs[name]
+            material.attrs["eos"] = "tait"
+            material.attrs["rho0"] = rho0
+            material.attrs["c0"] = c0
+            material.attrs["gamma"] = 7.0
+            material.attrs["background_pressure"] = 2.5
+    common = ["--method", "disph", "--end-time", "0.4", "--output-interval", "0.1", "--checkpoint-interval", "0.2",
+              "--threads", "2"]
+    full = tmp_path / "full"
+    result = run(str(ic), "--output", str(full), *common)
+    assert result.returncode == 0, result.stderr
+    checkpoints = sorted(full.glob("checkpoint_*.h5"))
+    assert len(checkpoints) == 2
+    resumed = tmp_path / "resumed"
+    resumed.mkdir()
+    shutil.copy(checkpoints[0], resumed / checkpoints[0].name)
+    result = run(str(resumed / checkpoints[0].name), "--restart", "--output", str(resumed), *common)
+    assert result.returncode == 0, result.stderr
+    final_full = checkpoint_arrays(checkpoints[-1])
+    final_resumed = checkpoint_arrays(resumed / checkpoints[-1].name)
+    assert "PartType0/PseudoMass" in final_full and "Checkpoint/pseudo_mass_rate" in final_full
+    assert final_full.keys() == final_resumed.keys()
+    for name, value in final_full.items():
+        assert np.array_equal(value, final_resumed[name]), f"{name} differs after restart"
+
+
 def corrupt(ic: Path, edit) -> None:
     with h5py.File(ic, "r+") as f:
         edit(f)
