@@ -182,7 +182,7 @@ std::vector<double> liquid_at_rest(double background_pressure, int steps) {
 TEST(DisphGeneralEos, ALiquidStaysAtRestWhereRhoCSquaredIsAtMostTwiceP) {
   // rho c^2 / P = 1 (P_b = 4e5 Pa): a local expansion lowers rho = m y / Y, so the weight is restoring. The
   // jittered start's density error (2.8 %) must not grow over 400 steps (0.5 sound crossings of the box):
-  // measured at most 3.6 %, bound 5 %.
+  // measured at most 4.0 %, bound 5 %.
   const auto worst = liquid_at_rest(4e5, 400);
   ASSERT_EQ(worst.size(), 400U);
   EXPECT_LT(*std::max_element(worst.begin(), worst.end()), 0.05);
@@ -193,7 +193,7 @@ TEST(DisphGeneralEos, ALiquidLeavesRestWhereRhoCSquaredIsFarAboveP) {
   // particle's own expansion lowers its Y faster than its neighbours' sum y and raises rho = m y / Y: the
   // mode grows, integrated Y or not (docs/free_surfaces.md "DISPH with a liquid"). Measured: a Y turns
   // non-positive at step 4 (with the old closure Y = m P / rho of the last pass the density error passed
-  // 100 % at step 2); bound 10 steps.
+  // 100 % at step 1); bound 10 steps.
   const auto worst = liquid_at_rest(1e4, 10);
   EXPECT_GT(worst.back(), 1.0);
   EXPECT_LE(worst.size(), 10U);
