@@ -97,7 +97,7 @@ class DensityPass {
 
   /// The pass over every particle of a 1D or 2D run, from the candidate lists (kept while they cover every
   /// pair, else rebuilt, with the reach an h iteration needed).
-  void run_with_lists() {
+  [[gnu::flatten]] void run_with_lists() {
     const Index n = p_.size();
     lists_in_use_ = true;
     pending_.assign(static_cast<std::size_t>(n), 1);

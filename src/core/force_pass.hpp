@@ -252,7 +252,7 @@ class ForcePass {
   /// 1/r and the kernel gradients' radial factors dW(r, h_i)/dr / r and dW(r, h_j)/dr / r of the first
   /// `count` pairs: one branch-free loop that vectorises and rounds as a scalar loop would, so a pair's
   /// values do not depend on its place.
-  void kernel_gradients(std::size_t k, std::size_t count, Scratch& scratch) const {
+  [[gnu::always_inline]] void kernel_gradients(std::size_t k, std::size_t count, Scratch& scratch) const {
     scratch.pairs.size = count;
     const double inverse_support_i = factors_[k].inverse_support;
     const KernelScale scale_i = Kernel::template scale_from_inverse_support<Dim>(inverse_support_i);

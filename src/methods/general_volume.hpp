@@ -35,8 +35,8 @@ inline double velocity_curl(const DensityAcc<Dim>& s) {
 /// term_i gradient_i + term_j gradient_j, and v_ij . grad_i W(h) = gradient v_ij . r_ij. j's terms are bit
 /// for bit those of the mirrored pair: radial_force and v_ij . r_ij are common to both sides.
 template <int Dim>
-inline void pressure_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
-                                    ForceAcc<Dim>& acc_j) {
+[[gnu::always_inline]] inline void pressure_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                           ForceAcc<Dim>& acc_i, ForceAcc<Dim>& acc_j) {
   const auto& p = view.particles;
   const auto i = static_cast<std::size_t>(g.i);
   const auto j = static_cast<std::size_t>(g.j);
@@ -61,7 +61,8 @@ inline void pressure_pair_symmetric(const ForceView<Dim>& view, const PairGeom<D
 /// pressure_pair_symmetric for i alone (j's terms go to a local that nothing reads, so the compiler drops
 /// their arithmetic).
 template <int Dim>
-inline void pressure_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
+[[gnu::always_inline]] inline void pressure_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                 ForceAcc<Dim>& acc) {
   ForceAcc<Dim> discarded;
   pressure_pair_symmetric(view, g, acc, discarded);
 }
@@ -70,7 +71,7 @@ inline void pressure_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, Fo
 ///   dy_i/dt = sum_j x_j v_ij . grad_i W(h_i)  (= -y_i (div v)_i)   (Yamamoto, Saitoh & Makino 2015, PASJ 67,
 ///   37)
 template <int Dim>
-inline double continuity_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g) {
+[[gnu::always_inline]] inline double continuity_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g) {
   const auto& p = view.particles;
   const Vec<Dim> v_ij = p.velocity[static_cast<std::size_t>(g.i)] - p.velocity[static_cast<std::size_t>(g.j)];
   return view.volume_weight[static_cast<std::size_t>(g.j)] * v_ij.dot(g.grad_w_i());

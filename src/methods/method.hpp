@@ -56,7 +56,8 @@ struct MethodBase {
   /// The pair terms of one pair for i alone: the general-volume pressure force and its energy equation
   /// (Hopkins 2013, general x; Price 2012, eqs. 44-45 for x = m) plus artificial viscosity (Monaghan 1997).
   template <int Dim>
-  static void force_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
+  [[gnu::always_inline]] static void force_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                ForceAcc<Dim>& acc) {
     general_volume::pressure_pair(view, g, acc);
     viscosity::viscosity_pair(view, g, acc);
   }
@@ -65,8 +66,8 @@ struct MethodBase {
   /// j's terms must be bit for bit those of force_pair(mirrored(g)) (tests/core/test_hydro.cpp): a
   /// method that overrides force_pair overrides this too, if need be with force_pair_from_each_side.
   template <int Dim>
-  static void force_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
-                                   ForceAcc<Dim>& acc_j) {
+  [[gnu::always_inline]] static void force_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                          ForceAcc<Dim>& acc_i, ForceAcc<Dim>& acc_j) {
     general_volume::pressure_pair_symmetric(view, g, acc_i, acc_j);
     viscosity::viscosity_pair_symmetric(view, g, acc_i, acc_j);
   }

@@ -22,7 +22,7 @@ namespace spsph {
 /// 25 per particle in 2D at eta 1.2348 and 150 in 3D, 4 bytes each, and 8 Dim + 16 bytes for the positions the
 /// lists were built at, the reaches and the supports a failed h iteration needed. In 3D the lists cost about
 /// 600 bytes per particle (the 48^3 cube's peak memory 78 -> 146 MB) and halve the cost per pair of walking
-/// the support grid in each pass (docs/benchmarks.md: 1.15x 2D's per pair with them, 2.2x without).
+/// the support grid in each pass (docs/benchmarks.md: 1.3-1.4x 2D's per pair with them, 2.2x without).
 template <int Dim>
 inline constexpr bool keeps_candidate_lists = true;
 

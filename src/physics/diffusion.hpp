@@ -17,7 +17,8 @@ inline double coefficient(double alpha, double h_i, double h_j, double c_i, doub
 /// with the mean gradient and D_ij, so that the matching Z_i-rate (Z_i/y_i) D (lap y)_i is antisymmetric in
 /// i, j.
 template <int Dim>
-inline double laplacian_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, double d_ij) {
+[[gnu::always_inline]] inline double laplacian_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                    double d_ij) {
   const auto& p = view.particles;
   const auto i = static_cast<std::size_t>(g.i);
   const auto j = static_cast<std::size_t>(g.j);

@@ -72,8 +72,9 @@ void start_alpha(Particles& p) {
 /// j at once: j's terms are bit for bit those of the mirrored pair (mu_ij, v_sig and Pi_ij are symmetric, the
 /// mean gradient changes sign).
 template <int Dim>
-inline void viscosity_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
-                                     ForceAcc<Dim>& acc_j) {
+[[gnu::always_inline]] inline void viscosity_pair_symmetric(const ForceView<Dim>& view,
+                                                            const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
+                                                            ForceAcc<Dim>& acc_j) {
   const auto& p = view.particles;
   const auto i = static_cast<std::size_t>(g.i);
   const auto j = static_cast<std::size_t>(g.j);
@@ -111,7 +112,8 @@ inline void viscosity_pair_symmetric(const ForceView<Dim>& view, const PairGeom<
 /// viscosity_pair_symmetric for i alone (j's terms go to a local that nothing reads, so the compiler drops
 /// their arithmetic).
 template <int Dim>
-inline void viscosity_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
+[[gnu::always_inline]] inline void viscosity_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                  ForceAcc<Dim>& acc) {
   ForceAcc<Dim> discarded;
   viscosity_pair_symmetric(view, g, acc, discarded);
 }

@@ -152,10 +152,10 @@ def test_energy_and_momentum_are_conserved(individual, global_step) -> None:
     assert abs(energy) < 4e-3
     global_energy, global_momentum, _ = energy_and_momentum(global_step)
     assert abs(global_energy) < 1.5e-3  # measured -7.5e-4: the integrator's own error at this resolution
-    # Momentum: every pair's forces are equal and opposite when both are evaluated (1e-16 measured, with the
-    # lattice's symmetry); inactive neighbours take theirs later, so allow round-off times the updates: 1e-12 of
-    # sum m |v|.
-    assert momentum < 1e-12 * scale
+    # Momentum: an inactive neighbour takes its side of a pair's force at its own step, so individual steps
+    # conserve momentum only to the step's error: 1.7e-7 of sum m |v| at 128^2 (SSPH; bench
+    # individual_steps.py), 1e-16 here, where the 64^2 blast keeps the lattice's symmetry. A global step: round-off.
+    assert momentum < 1e-6 * scale
     assert global_momentum < 1e-12 * scale
 
 

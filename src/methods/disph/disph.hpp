@@ -81,15 +81,16 @@ struct Disph : MethodBase<Disph> {
 
   /// MethodBase's pair terms, and with a non-ideal EoS the rate of Y.
   template <int Dim>
-  static void force_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
+  [[gnu::always_inline]] static void force_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                ForceAcc<Dim>& acc) {
     MethodBase::force_pair(view, g, acc);
     pressure_weight_pair(view, g, acc);
   }
 
   /// force_pair for i and for j at once (the symmetric force pass).
   template <int Dim>
-  static void force_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
-                                   ForceAcc<Dim>& acc_j) {
+  [[gnu::always_inline]] static void force_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                          ForceAcc<Dim>& acc_i, ForceAcc<Dim>& acc_j) {
     MethodBase::force_pair_symmetric(view, g, acc_i, acc_j);
     pressure_weight_pair(view, g, acc_i);
     pressure_weight_pair(view, mirrored(g), acc_j);
@@ -101,7 +102,8 @@ struct Disph : MethodBase<Disph> {
   /// 2013, general x, with its grad-h factor f_ij), so that for an ideal gas Y = m P / rho follows
   /// (gamma-1) m u exactly where no dissipation heats it.
   template <int Dim>
-  static void pressure_weight_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
+  [[gnu::always_inline]] static void pressure_weight_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                          ForceAcc<Dim>& acc) {
     const auto& non_ideal = view.parameters.non_ideal_material;
     if (non_ideal.empty()) return;
     const auto& p = view.particles;

@@ -65,15 +65,16 @@ struct Spsph : MethodBase<Spsph> {
   ///   printed_sign: -D) dy_i/dt = -y_i (div v)_i + D (lap y)_i   (seed eq. 6, starred; integrated variant
   ///   only)
   template <int Dim>
-  static void force_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
+  [[gnu::always_inline]] static void force_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                ForceAcc<Dim>& acc) {
     MethodBase::force_pair(view, g, acc);
     pseudo_density_pair(view, g, acc);
   }
 
   /// force_pair for i and for j at once (the symmetric force pass).
   template <int Dim>
-  static void force_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
-                                   ForceAcc<Dim>& acc_j) {
+  [[gnu::always_inline]] static void force_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                          ForceAcc<Dim>& acc_i, ForceAcc<Dim>& acc_j) {
     MethodBase::force_pair_symmetric(view, g, acc_i, acc_j);
     pseudo_density_pair(view, g, acc_i);
     pseudo_density_pair(view, mirrored(g), acc_j);
@@ -82,7 +83,8 @@ struct Spsph : MethodBase<Spsph> {
  private:
   /// The rates of y (integrated variant) and Z of one pair, and the diffusion coefficient.
   template <int Dim>
-  static void pseudo_density_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
+  [[gnu::always_inline]] static void pseudo_density_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                         ForceAcc<Dim>& acc) {
     const auto& prm = view.parameters;
     const bool integrated = prm.spsph_variant == SpsphVariant::integrated;
     if (integrated) acc.pseudo_density_rate += general_volume::continuity_pair(view, g);

@@ -31,7 +31,8 @@ struct Wcsph : MethodBase<Wcsph> {
   ///   momentum) du_i/dt = 1/2 sum_j m_j [(P_i + P_j) / (rho_i rho_j) + Pi_ij] v_ij . gradW_ij (the matching
   ///   energy) drho_i/dt = rho_i sum_j (m_j / rho_j) v_ij . gradW_ij + delta-SPH term   (ibid., continuity)
   template <int Dim>
-  static void force_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc) {
+  [[gnu::always_inline]] static void force_pair(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                ForceAcc<Dim>& acc) {
     const auto& p = view.particles;
     const auto& prm = view.parameters;
     const auto i = static_cast<std::size_t>(g.i);
@@ -98,8 +99,8 @@ struct Wcsph : MethodBase<Wcsph> {
 
   /// Both sides of a pair: force_pair from each side (its terms share nothing worth sharing).
   template <int Dim>
-  static void force_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g, ForceAcc<Dim>& acc_i,
-                                   ForceAcc<Dim>& acc_j) {
+  [[gnu::always_inline]] static void force_pair_symmetric(const ForceView<Dim>& view, const PairGeom<Dim>& g,
+                                                          ForceAcc<Dim>& acc_i, ForceAcc<Dim>& acc_j) {
     force_pair_from_each_side(view, g, acc_i, acc_j);
   }
 };
