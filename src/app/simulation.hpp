@@ -253,13 +253,7 @@ class Simulation {
         ++state.step;
         write_diagnostics(diagnostics, step.report.drift, step.report.active);
         if (step.report.block_done) lands_on_output(diagnostics);
-        if (options_.progress) {
-          const auto now = std::chrono::steady_clock::now();
-          if (now - last_progress > std::chrono::milliseconds(500) || state.time >= end) {
-            last_progress = now;
-            print_progress(step.report.drift, wall_start);
-          }
-        }
+        report_progress(step.report.drift, last_progress, wall_start);
         continue;
       }
       double dt = time_step<Kernel>(data_.particles, config);
@@ -291,13 +285,7 @@ class Simulation {
       ++state.step;
       write_diagnostics(diagnostics, dt, data_.particles.size());
       if (landing) lands_on_output(diagnostics);
-      if (options_.progress) {
-        const auto now = std::chrono::steady_clock::now();
-        if (now - last_progress > std::chrono::milliseconds(500) || state.time >= end) {
-          last_progress = now;
-          print_progress(dt, wall_start);
-        }
-      }
+      report_progress(dt, last_progress, wall_start);
     }
     if (options_.progress) std::fputc('\n', stderr);
     diagnostics.flush();
@@ -352,12 +340,9 @@ class Simulation {
         }
       }
       outcome.report = steps_.step(data_.particles, data_.box, state);
-      const auto& active = steps_.active();
       outcome.problem = find_instability(data_.particles, data_.box, hydro_.h_min(), hydro_.h_max(),
                                          hydro_.integrated_fields().pseudo_mass, hydro_.eos(),
-                                         static_cast<Index>(active.size()) == data_.particles.size()
-                                             ? ActiveSet::everyone()
-                                             : ActiveSet::only(active));
+                                         ActiveSet::of(steps_.active(), data_.particles.size()));
       if (outcome.problem.empty() && outcome.report.too_short >= 0) {
         return {outcome.report, step_too_short(static_cast<std::size_t>(outcome.report.too_short),
                                                outcome.report.too_short_dt)};
@@ -513,6 +498,17 @@ class Simulation {
       if (counts[b] > 0) bins.add(std::to_string(b), counts[b]);
     }
     return bins;
+  }
+
+  /// The progress line (with --progress), at most every 0.5 s and at the end.
+  void report_progress(double dt, std::chrono::steady_clock::time_point& last_progress,
+                       std::chrono::steady_clock::time_point wall_start) const {
+    if (!options_.progress) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_progress > std::chrono::milliseconds(500) || data_.state.time >= data_.config.end_time) {
+      last_progress = now;
+      print_progress(dt, wall_start);
+    }
   }
 
   void print_progress(double dt, std::chrono::steady_clock::time_point wall_start) const {

@@ -15,6 +15,11 @@ struct ActiveSet {
 
   static ActiveSet everyone() { return {}; }
   static ActiveSet only(std::span<const std::int32_t> indices) { return {false, indices}; }
+  /// `indices` (ascending, distinct) of n particles: everyone where they are all n, so that a pass over every
+  /// particle takes the path of a pass over every particle.
+  static ActiveSet of(std::span<const std::int32_t> indices, Index n) {
+    return static_cast<Index>(indices.size()) == n ? everyone() : only(indices);
+  }
 
   /// How many particles of n are active.
   [[nodiscard]] Index count(Index n) const { return all ? n : static_cast<Index>(indices.size()); }

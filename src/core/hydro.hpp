@@ -1,6 +1,6 @@
 // The generic driver of the SPH passes, templated on method, dimension and kernel: it owns what the density
 // pass (core/density_pass.hpp) and the force pass (core/force_pass.hpp) share (the support grid, the
-// candidate lists of 1D and 2D runs, the volume weights and the force factors) and sorts the particles
+// candidate lists, the volume weights and the force factors) and sorts the particles
 // between steps.
 #pragma once
 
@@ -73,8 +73,8 @@ class Hydro {
   void compute_density(const ActiveSet& active = ActiveSet::everyone()) {
     grid_current_ = false;
     density_.run(active);
-    // The pass walked the support grid (it does but for every particle of a 1D or 2D run): it holds the
-    // supports, which the force pass of the same positions reuses.
+    // A pass over some particles only walked the support grid: it holds the supports, which the force pass
+    // of the same positions reuses.
     grid_current_ = !(keeps_candidate_lists<Dim> && active.all);
   }
 
@@ -86,29 +86,14 @@ class Hydro {
     grid_current_ = !lists;  // the lists' refresh may have rebuilt the grid on their reaches
   }
 
-  /// Makes the support grid hold the current supports at the current positions, for for_each_neighbour
-  /// (a pass that walked the candidate lists, a sort or a restart leaves it otherwise). Call serially,
-  /// between the passes and any move.
+  /// Makes the support grid hold the current supports at the current positions, for
+  /// for_each_gathered_neighbour (a pass that walked the candidate lists, a sort or a restart leaves it
+  /// otherwise). Call serially, between the passes and any move.
   void prepare_neighbour_queries() {
     if (grid_current_) return;
     grid_.build(box_, p_.position,
                 [this](std::size_t k) { return Kernel::template support<Dim>(p_.smoothing_length[k]); });
     grid_current_ = true;
-  }
-
-  /// Calls f(j, r_ij, r2) for every j != i with |r_ij| < max(H_i, H_j), the pairs that interact, in the order
-  /// the support grid walks them (prepare_neighbour_queries first).
-  template <class F>
-  void for_each_neighbour(Index i, F&& f) const {
-    const auto k = static_cast<std::size_t>(i);
-    const double support_i = Kernel::template support<Dim>(p_.smoothing_length[k]);
-    grid_.for_each_within_either(
-        p_.position[k], p_.position, support_i, [&](std::int32_t j, const Vec<Dim>& r_ij, double r2) {
-          if (static_cast<Index>(j) == i) return;
-          const double support_j =
-              Kernel::template support<Dim>(p_.smoothing_length[static_cast<std::size_t>(j)]);
-          if (r2 < support_i * support_i || r2 < support_j * support_j) f(j, r_ij, r2);
-        });
   }
 
   /// Calls f(j, r_ij, r2) for every j != i within i's own support H_i (gathering), in the order the support

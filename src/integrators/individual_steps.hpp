@@ -113,8 +113,7 @@ class IndividualSteps {
     const double drift = t_next - t_now;
     drift_all(p, box, state, next, t_next, drift);
     // Every particle at once takes the passes' path of a global step (1D, 2D: the candidate lists).
-    const ActiveSet active =
-        static_cast<Index>(active_.size()) == n ? ActiveSet::everyone() : ActiveSet::only(active_);
+    const ActiveSet active = ActiveSet::of(active_, n);
     hydro_.compute_density(active);
     if (hydro_.parameters().time_dependent_alpha) {
       for (const std::int32_t i : active_) {
